@@ -1,0 +1,33 @@
+# The two entry points of the README: `make repro` (the main job) and `make test`.
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := .make
+
+.PHONY: setup repro tiny test lint clean
+
+$(STAMP)/installed: pyproject.toml
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	@mkdir -p $(STAMP) && touch $@
+
+setup: $(STAMP)/installed
+
+# The whole pipeline on the default profile (params.yaml is composed from conf/ and committed).
+repro: setup
+	$(BIN)/meansend params --check
+	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/dvc repro
+
+# The whole pipeline on the tiny profile, as an experiment (params.yaml is left as it was).
+tiny: setup
+	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/dvc exp run -S profile=tiny
+
+test: setup
+	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/python -m pytest -q
+
+lint: setup
+	$(BIN)/ruff check .
+
+clean:
+	rm -rf $(STAMP)

@@ -1,0 +1,10 @@
+# Grasp the base, lift it, tilt it about the radial axis.
+defaults:
+  - pour_schema
+  - _self_
+program: pour
+partner: base
+placement: {ontop: 0.3, inside: 0.35, beside: 0.35, behind: 0.0}
+lift_height: 0.15
+tilt_deg: 120.0
+success_distance: 0.10  # the toy moved at least this far and rests on the table

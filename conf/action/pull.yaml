@@ -1,0 +1,9 @@
+# Put the closed gripper behind the base's far side, drag it towards the robot.
+defaults:
+  - pull_schema
+  - _self_
+program: pull
+partner: base
+placement: {ontop: 0.35, inside: 0.15, beside: 0.5, behind: 0.0}
+drag_distance: 0.25    # metres
+success_distance: 0.15 # the toy moved at least this far towards the robot

@@ -1,0 +1,9 @@
+# Lower the rake where it is held, push it away from the robot.
+defaults:
+  - rake-push_schema
+  - _self_
+program: rake-push
+partner: rake
+placement: {ontop: 0.0, inside: 0.0, beside: 0.5, behind: 0.5}
+push_distance: 0.30
+success_distance: 0.10

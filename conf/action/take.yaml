@@ -1,0 +1,9 @@
+# Grasp the toy from above and lift it.
+defaults:
+  - take_schema
+  - _self_
+program: take
+partner: base
+placement: {ontop: 0.3, inside: 0.3, beside: 0.4, behind: 0.0}
+lift_height: 0.20
+success_rise: 0.10  # the toy rose at least this much, held by the gripper

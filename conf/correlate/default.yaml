@@ -1,0 +1,1 @@
+space: 2d  # the state space whose predictions are correlated with the relations

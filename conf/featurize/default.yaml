@@ -1,0 +1,7 @@
+# Relational histogram features (DESIGN section 5).
+d0: 0.01          # metres: s(d) = sign(d) ln(1 + |d| / d0)
+dmax: 2.0         # metres: |d| beyond this goes to the edge bins
+bins_1d: 50
+bins_2d: 15
+bins_3d: 10
+smooth_sigma: 1.0 # Gaussian smoothing, in bins

@@ -1,0 +1,177 @@
+"""Parquet and JSON artifacts: explicit Arrow schemas, params hashes, atomic writes, checked reads.
+
+Every table meansend writes carries, in its schema metadata, the schema version and a hash
+of the params that made it. Writes go to a temporary file beside the target, then a rename,
+so a failed stage never leaves a half-written artifact or destroys the previous one.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from meansend.errors import ArtifactError
+
+SCHEMA_VERSION = "1"
+VERSION_KEY = "meansend.schema_version"
+PARAMS_KEY = "meansend.params_hash"
+
+
+def params_hash(params: Mapping[str, Any]) -> str:
+    """A short, stable digest of plain params data (sorted-key JSON)."""
+    text = json.dumps(params, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+@contextmanager
+def atomic_path(path: str | Path) -> Iterator[Path]:
+    """Yield a temporary path beside `path`; on success it replaces `path`, on error it is removed."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would make artifacts private to one user
+    try:
+        yield Path(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _with_metadata(schema: pa.Schema, params: Mapping[str, Any],
+                   metadata: Mapping[str, str] | None) -> pa.Schema:
+    meta = {VERSION_KEY: SCHEMA_VERSION, PARAMS_KEY: params_hash(params), **(metadata or {})}
+    return schema.with_metadata({k: str(v) for k, v in sorted(meta.items())})
+
+
+def write_table(path: str | Path, table: pa.Table, *, params: Mapping[str, Any],
+                metadata: Mapping[str, str] | None = None) -> None:
+    """Write `table` (already in its explicit schema) atomically as zstd Parquet."""
+    table = table.replace_schema_metadata(None)
+    table = table.cast(_with_metadata(table.schema, params, metadata))
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp, compression="zstd", write_statistics=False)
+
+
+class TableWriter:
+    """Write a large table row group by row group, atomically; use as a context manager."""
+
+    def __init__(self, path: str | Path, schema: pa.Schema, *, params: Mapping[str, Any],
+                 metadata: Mapping[str, str] | None = None) -> None:
+        self._path = Path(path)
+        self._schema = _with_metadata(schema, params, metadata)
+        self._context = atomic_path(self._path)
+        self._writer: pq.ParquetWriter | None = None
+
+    def __enter__(self) -> TableWriter:
+        tmp = self._context.__enter__()
+        self._writer = pq.ParquetWriter(tmp, self._schema, compression="zstd",
+                                        write_statistics=False)
+        return self
+
+    def write(self, table: pa.Table) -> None:
+        """Append `table` (same fields as the schema) as one row group."""
+        assert self._writer is not None, "TableWriter used outside its with-block"
+        self._writer.write_table(table.replace_schema_metadata(None).cast(self._schema))
+
+    def __exit__(self, *exc: Any) -> None:
+        assert self._writer is not None
+        self._writer.close()
+        self._context.__exit__(*exc)
+
+
+def _open(path: str | Path) -> pq.ParquetFile:
+    path = Path(path)
+    if not path.is_file():
+        raise ArtifactError(f"{path}: no such file (has the stage that makes it run?)")
+    try:
+        return pq.ParquetFile(path)
+    except (pa.ArrowException, OSError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ArtifactError(f"{path}: not a readable Parquet file ({reason})") from None
+
+
+def read_metadata(path: str | Path) -> dict[str, str]:
+    """The schema metadata of a Parquet artifact, as strings."""
+    meta = _open(path).schema_arrow.metadata or {}
+    return {k.decode(): v.decode() for k, v in meta.items()}
+
+
+def check_schema(path: str | Path, actual: pa.Schema, expected: pa.Schema) -> None:
+    """Every field of `expected` must be in `actual` with its type; else ArtifactError."""
+    for field in expected:
+        index = actual.get_field_index(field.name)
+        if index < 0:
+            raise ArtifactError(f"{path}: missing column {field.name!r} (wrong schema)")
+        if not actual.field(index).type.equals(field.type):
+            raise ArtifactError(f"{path}: column {field.name!r} is {actual.field(index).type}, "
+                                f"expected {field.type}")
+
+
+def read_table(path: str | Path, schema: pa.Schema, columns: list[str] | None = None) -> pa.Table:
+    """Read a Parquet artifact, checked against `schema`; only `columns` if given."""
+    file = _open(path)
+    check_schema(path, file.schema_arrow, schema)
+    try:
+        return file.read(columns=columns)
+    except (pa.ArrowException, OSError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ArtifactError(f"{path}: truncated or corrupt Parquet data ({reason})") from None
+
+
+def iter_batches(path: str | Path, schema: pa.Schema, *, batch_size: int = 64,
+                 columns: list[str] | None = None) -> Iterator[pa.RecordBatch]:
+    """Stream a large artifact (rendered frames) in record batches, checked against `schema`."""
+    file = _open(path)
+    check_schema(path, file.schema_arrow, schema)
+    try:
+        yield from file.iter_batches(batch_size=batch_size, columns=columns)
+    except (pa.ArrowException, OSError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ArtifactError(f"{path}: truncated or corrupt Parquet data ({reason})") from None
+
+
+def write_text(path: str | Path, text: str) -> None:
+    """Write a text artifact (CSV, JSON) atomically."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+
+
+def write_json(path: str | Path, obj: Any) -> None:
+    """Write JSON atomically: sorted keys, indent 2, NaN written as null."""
+    write_text(path, json.dumps(_nan_to_none(obj), indent=2, sort_keys=True, allow_nan=False) + "\n")
+
+
+def read_json(path: str | Path) -> Any:
+    """Read a JSON artifact; a missing or invalid file is an ArtifactError naming it."""
+    path = Path(path)
+    if not path.is_file():
+        raise ArtifactError(f"{path}: no such file (has the stage that makes it run?)")
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise ArtifactError(f"{path}: not valid JSON (line {exc.lineno})") from None
+
+
+def _nan_to_none(obj: Any) -> Any:
+    if isinstance(obj, float) and obj != obj:
+        return None
+    if isinstance(obj, Mapping):
+        return {str(k): _nan_to_none(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_nan_to_none(v) for v in obj]
+    if hasattr(obj, "item") and callable(obj.item):  # numpy scalars
+        return _nan_to_none(obj.item())
+    return obj

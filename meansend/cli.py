@@ -1,0 +1,69 @@
+"""The `meansend` command: compose params, check them, open recordings in the Rerun viewer."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from meansend.errors import MeansendError
+
+
+def _params(args: argparse.Namespace) -> None:
+    from meansend.artifacts import write_text
+    from meansend.config import load_params
+    from meansend.config.compose import compose_params
+
+    text = compose_params(args.conf, args.overrides)
+    out = Path(args.out)
+    if args.check:
+        current = out.read_text(encoding="utf-8") if out.is_file() else ""
+        if current != text:
+            raise MeansendError(f"{out}: out of date with {args.conf}/ (run `meansend params`)")
+        print(f"{out} agrees with {args.conf}/")
+        return
+    write_text(out, text)
+    load_params(out)
+    print(f"wrote {out}")
+
+
+def _view(args: argparse.Namespace) -> None:
+    from meansend.recording.viewer import open_viewer
+
+    open_viewer(args.action, scene=args.scene, rerun_dir=args.rerun_dir, params=args.params,
+                dry_run=args.print_command)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="meansend",
+        description="Learning preconditions of means-end actions. The pipeline runs with "
+        "`dvc repro`; these commands help around it.")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    params = sub.add_parser("params", help="compose conf/ into params.yaml (as `dvc exp run` does)")
+    params.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. profile=tiny")
+    params.add_argument("--conf", default="conf", help="the Hydra config directory")
+    params.add_argument("--out", default="params.yaml", help="the params file to write")
+    params.add_argument("--check", action="store_true",
+                        help="only check that the params file agrees with conf/")
+    params.set_defaults(func=_params)
+
+    view = sub.add_parser("view", help="open an action's recordings, every layer, in the Rerun viewer")
+    view.add_argument("action", help="the action's name, e.g. lift")
+    view.add_argument("--scene", type=int, default=None, help="only this sample scene")
+    view.add_argument("--params", default="params.yaml", help="the params file (for paths)")
+    view.add_argument("--rerun-dir", default=None, help="override paths.rerun")
+    view.add_argument("--print-command", action="store_true",
+                      help="print the viewer command instead of running it")
+    view.set_defaults(func=_view)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = build_parser().parse_args(argv)
+    try:
+        args.func(args)
+    except MeansendError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None

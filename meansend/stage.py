@@ -1,0 +1,48 @@
+"""What every stage script shares: argument parsing, logging, one-line errors."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import sys
+from collections.abc import Callable
+
+from meansend.errors import MeansendError
+
+
+def default_workers() -> int:
+    """Worker processes: env MEANSEND_WORKERS, else all cores. Not a param: outputs never depend on it."""
+    value = os.environ.get("MEANSEND_WORKERS")
+    if value is None:
+        return os.cpu_count() or 1
+    if not value.isdigit() or int(value) < 1:
+        raise MeansendError(f"MEANSEND_WORKERS: expected a positive integer, got {value!r}")
+    return int(value)
+
+
+def stage_parser(description: str, *, action: bool = True) -> argparse.ArgumentParser:
+    """A parser with the arguments every stage takes: --params, --workers and (per action) --action."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--params", default="params.yaml", help="the composed params file")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="worker processes (default: env MEANSEND_WORKERS, else all cores)")
+    if action:
+        parser.add_argument("--action", required=True, help="the action's name in params.actions")
+    return parser
+
+
+def run_stage(main: Callable[[argparse.Namespace], None], parser: argparse.ArgumentParser,
+              argv: list[str] | None = None) -> None:
+    """Parse `argv`, run `main(args)`; a MeansendError becomes one line on stderr and exit status 2."""
+    logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s", stream=sys.stderr)
+    args = parser.parse_args(argv)
+    try:
+        if getattr(args, "workers", 0) is None:
+            args.workers = default_workers()
+        if args.workers is not None and args.workers < 1:
+            raise MeansendError(f"--workers: must be >= 1, got {args.workers}")
+        main(args)
+    except MeansendError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None

@@ -1,0 +1,114 @@
+"""Artifact I/O: round trips, byte-identical rewrites, atomicity, clear errors on bad files."""
+
+from __future__ import annotations
+
+import pyarrow as pa
+import pytest
+
+from meansend.artifacts import (
+    PARAMS_KEY,
+    VERSION_KEY,
+    TableWriter,
+    iter_batches,
+    read_json,
+    read_metadata,
+    read_table,
+    write_json,
+    write_table,
+)
+from meansend.errors import ArtifactError
+
+SCHEMA = pa.schema([
+    ("scene_id", pa.int64()),
+    ("position", pa.list_(pa.float64(), 3)),
+    ("relation", pa.string()),
+])
+
+
+def _table(n: int = 4) -> pa.Table:
+    return pa.table({
+        "scene_id": list(range(n)),
+        "position": [[0.1 * i, 0.2, 0.3] for i in range(n)],
+        "relation": ["inside", "ontop", "behind", "beside"][:n] + ["beside"] * max(0, n - 4),
+    }, schema=SCHEMA)
+
+
+def test_round_trip_keeps_schema_and_metadata(tmp_path):
+    path = tmp_path / "t.parquet"
+    write_table(path, _table(), params={"seed": 0}, metadata={"camera": "{}"})
+    back = read_table(path, SCHEMA)
+    assert back.select(SCHEMA.names).to_pylist() == _table().to_pylist()
+    meta = read_metadata(path)
+    assert meta[VERSION_KEY] == "1"
+    assert len(meta[PARAMS_KEY]) == 16
+    assert meta["camera"] == "{}"
+
+
+def test_rewrite_is_byte_identical_and_params_change_the_hash(tmp_path):
+    a, b, c = tmp_path / "a.parquet", tmp_path / "b.parquet", tmp_path / "c.parquet"
+    write_table(a, _table(), params={"seed": 0})
+    write_table(b, _table(), params={"seed": 0})
+    write_table(c, _table(), params={"seed": 1})
+    assert a.read_bytes() == b.read_bytes()
+    assert read_metadata(a)[PARAMS_KEY] != read_metadata(c)[PARAMS_KEY]
+
+
+def test_streaming_writer_matches_rows(tmp_path):
+    path = tmp_path / "s.parquet"
+    with TableWriter(path, SCHEMA, params={}) as writer:
+        writer.write(_table(2))
+        writer.write(_table(3))
+    assert read_table(path, SCHEMA).num_rows == 5
+    assert sum(b.num_rows for b in iter_batches(path, SCHEMA, batch_size=2)) == 5
+
+
+def test_failed_write_keeps_the_previous_file(tmp_path):
+    path = tmp_path / "t.parquet"
+    write_table(path, _table(), params={})
+    before = path.read_bytes()
+    with pytest.raises(RuntimeError), TableWriter(path, SCHEMA, params={}) as writer:
+        writer.write(_table(1))
+        raise RuntimeError("stage crashed")
+    assert path.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["t.parquet"]
+
+
+def test_missing_file_is_one_line_naming_it(tmp_path):
+    with pytest.raises(ArtifactError, match=r"missing.parquet: no such file"):
+        read_table(tmp_path / "missing.parquet", SCHEMA)
+
+
+def test_truncated_file_is_a_clear_error(tmp_path):
+    path = tmp_path / "t.parquet"
+    write_table(path, _table(), params={})
+    path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+    with pytest.raises(ArtifactError, match="t.parquet: not a readable Parquet file"):
+        read_table(path, SCHEMA)
+
+
+def test_garbage_file_is_a_clear_error(tmp_path):
+    path = tmp_path / "g.parquet"
+    path.write_text("not parquet at all")
+    with pytest.raises(ArtifactError, match="g.parquet"):
+        read_table(path, SCHEMA)
+
+
+def test_wrong_schema_names_the_column(tmp_path):
+    path = tmp_path / "t.parquet"
+    write_table(path, _table(), params={})
+    wrong_type = pa.schema([("scene_id", pa.string())])
+    with pytest.raises(ArtifactError, match="column 'scene_id' is int64, expected string"):
+        read_table(path, wrong_type)
+    missing = pa.schema([("success", pa.bool_())])
+    with pytest.raises(ArtifactError, match="missing column 'success'"):
+        read_table(path, missing)
+
+
+def test_json_round_trip_writes_nan_as_null(tmp_path):
+    path = tmp_path / "m.json"
+    write_json(path, {"b": float("nan"), "a": [1, 2.5]})
+    assert path.read_text().startswith('{\n  "a"')
+    assert read_json(path) == {"a": [1, 2.5], "b": None}
+    path.write_text("{broken")
+    with pytest.raises(ArtifactError, match="m.json: not valid JSON"):
+        read_json(path)

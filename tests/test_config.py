@@ -1,0 +1,145 @@
+"""Config tests: conf/ composes, params.yaml agrees with it, dvc.yaml names only real keys."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+import yaml
+
+from meansend.config import ConfigError, load_params
+from meansend.config.compose import compose_params
+
+ROOT = Path(__file__).resolve().parents[1]
+ACTIONS = ["pull", "push", "lift", "pour", "take", "put", "unobstruct", "rake-pull", "rake-push"]
+
+
+@pytest.fixture(scope="module")
+def composed() -> str:
+    return compose_params(ROOT / "conf", plugins_path=ROOT)
+
+
+def test_params_yaml_agrees_with_conf(composed):
+    assert (ROOT / "params.yaml").read_text(encoding="utf-8") == composed, \
+        "params.yaml is out of date: run `meansend params`"
+
+
+def test_all_nine_actions_compose_with_their_schemas(composed, tmp_path):
+    path = tmp_path / "params.yaml"
+    path.write_text(composed)
+    cfg = load_params(path)
+    assert list(cfg.actions) == ACTIONS
+    assert type(cfg.actions["lift"]).__name__ == "LiftConfig"
+    assert cfg.action("lift").lift_height == pytest.approx(0.2)
+
+
+@pytest.mark.parametrize("profile", ["tiny", "default", "paper"])
+def test_profiles_compose_and_validate(profile, tmp_path):
+    path = tmp_path / "params.yaml"
+    path.write_text(compose_params(ROOT / "conf", [f"profile={profile}"], plugins_path=ROOT))
+    cfg = load_params(path)
+    assert cfg.profile == profile
+
+
+def test_profiles_scale_the_run(tmp_path):
+    trials = {}
+    for profile in ("tiny", "default", "paper"):
+        text = compose_params(ROOT / "conf", [f"profile={profile}"], plugins_path=ROOT)
+        trials[profile] = yaml.safe_load(text)["simulate"]["trials"]
+    assert trials["tiny"] < trials["default"] < trials["paper"]
+
+
+@pytest.mark.parametrize(("override", "message"), [
+    ("actions.lift.lift_height=abc", "actions.lift.lift_height"),
+    ("actions.lift.no_such_key=1", "actions.lift.no_such_key"),
+    ("simulate.trials=many", "simulate.trials"),
+    ("profile=huge", "profile"),
+])
+def test_bad_override_fails_composition_naming_the_key(override, message):
+    with pytest.raises(ConfigError) as info:
+        compose_params(ROOT / "conf", [override], plugins_path=ROOT)
+    text = str(info.value)
+    assert "\n" not in text
+    assert message in text
+
+
+@pytest.mark.parametrize(("edit", "message"), [
+    (("actions", "lift", "lift_height"), -1.0),
+    (("simulate", "trials"), 0),
+    (("actions", "unobstruct", "partner"), "table"),
+    (("actions", "pull", "program"), "dance"),
+    (("seed",), "zero"),
+])
+def test_bad_values_in_params_yaml_fail_naming_the_key(edit, message, tmp_path):
+    data = yaml.safe_load((ROOT / "params.yaml").read_text())
+    node = data
+    for part in edit[:-1]:
+        node = node[part]
+    node[edit[-1]] = message
+    path = tmp_path / "params.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ConfigError) as info:
+        load_params(path)
+    assert ".".join(edit) in str(info.value) or ".".join(edit[:-1]) in str(info.value)
+
+
+def test_unknown_action_is_a_clear_error():
+    cfg = load_params(ROOT / "params.yaml")
+    with pytest.raises(ConfigError, match="actions.dance: unknown action"):
+        cfg.action("dance")
+
+
+def test_missing_and_broken_params_files(tmp_path):
+    with pytest.raises(ConfigError, match="no such params file"):
+        load_params(tmp_path / "missing.yaml")
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("seed: [unclosed\n")
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        load_params(broken)
+
+
+def _resolve(node, key: str):
+    for part in key.split("."):
+        if not isinstance(node, dict) or part not in node:
+            raise KeyError(key)
+        node = node[part]
+    return node
+
+
+def _stage_instances(dvc: dict, params: dict):
+    """Each stage of dvc.yaml with foreach expanded, as (name, definition, substitutions)."""
+    for name, stage in dvc["stages"].items():
+        if "foreach" in stage:
+            items = _resolve(params, stage["foreach"].strip("${}"))
+            for key in items:
+                yield f"{name}@{key}", stage["do"], {"key": key}
+        else:
+            yield name, stage, {}
+
+
+def test_every_params_key_and_path_dvc_yaml_names_exists():
+    dvc = yaml.safe_load((ROOT / "dvc.yaml").read_text())
+    params = yaml.safe_load((ROOT / "params.yaml").read_text())
+    checked = 0
+    for name, stage, subs in _stage_instances(dvc, params):
+        for entry in stage.get("params", []):
+            key = entry if isinstance(entry, str) else next(iter(entry))
+            key = key.replace("${key}", subs.get("key", ""))
+            _resolve(params, key)  # KeyError names the missing key
+            checked += 1
+        text = yaml.safe_dump(stage)
+        for ref in re.findall(r"\$\{([^}]+)\}", text):
+            if ref not in subs and ref != "item":
+                _resolve(params, ref)
+    assert checked > 0
+
+
+def test_per_action_stages_read_only_their_own_action():
+    dvc = yaml.safe_load((ROOT / "dvc.yaml").read_text())
+    for stage in dvc["stages"].values():
+        if "foreach" not in stage:
+            continue
+        keys = [p if isinstance(p, str) else next(iter(p)) for p in stage["do"].get("params", [])]
+        assert "actions" not in keys
+        assert all(k == "actions.${key}" for k in keys if k.startswith("actions"))

@@ -1,0 +1,34 @@
+"""Fan-out and seeding: results in item order and independent of the number of workers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from meansend.parallel import chunked, map_chunks
+from meansend.seeding import scene_rng
+
+
+def draw(chunk: list[int]) -> list[float]:
+    return [float(scene_rng(7, "lift", i).random()) for i in chunk]
+
+
+def test_chunked_keeps_order_and_rejects_bad_sizes():
+    assert chunked(list(range(5)), 2) == [[0, 1], [2, 3], [4]]
+    with pytest.raises(ValueError):
+        chunked([1], 0)
+
+
+def test_map_chunks_same_results_with_one_and_two_workers():
+    items = list(range(20))
+    one = map_chunks(draw, items, workers=1, desc="t", chunk_size=3)
+    two = map_chunks(draw, items, workers=2, desc="t", chunk_size=3)
+    assert one == two == draw(items)
+
+
+def test_scene_rng_depends_on_every_part_and_nothing_else():
+    base = scene_rng(0, "lift", 3).random(4)
+    assert np.array_equal(base, scene_rng(0, "lift", 3).random(4))
+    for other in (scene_rng(1, "lift", 3), scene_rng(0, "pull", 3), scene_rng(0, "lift", 4),
+                  scene_rng(0, "lift", 3, stream="render")):
+        assert not np.array_equal(base, other.random(4))
