@@ -29,3 +29,126 @@ stages:
       metrics:
         - ${paths.reports}/simulate/${key}.json:
             cache: false
+
+  render:
+    foreach: ${actions}
+    do:
+      cmd: >-
+        python stages/render.py --action ${key}
+        --trials ${paths.simulate}/${key}/trials.parquet
+        --out ${paths.render}/${key}/frames.parquet
+        --rerun ${paths.rerun}/render/${key}
+      deps:
+        - stages/render.py
+        - meansend/sensor
+        - meansend/render.py
+        - meansend/world
+        - ${paths.simulate}/${key}/trials.parquet
+      params:
+        - seed
+        - render
+        - rerun
+      outs:
+        - ${paths.render}/${key}/frames.parquet
+        - ${paths.rerun}/render/${key}:
+            cache: false
+
+  segment:
+    foreach: ${actions}
+    do:
+      cmd: >-
+        python stages/segment.py --action ${key}
+        --trials ${paths.simulate}/${key}/trials.parquet
+        --frames ${paths.render}/${key}/frames.parquet
+        --out ${paths.segment}/${key}/points.parquet
+        --dropped ${paths.segment}/${key}/dropped.parquet
+        --report ${paths.reports}/segment/${key}.json
+        --rerun ${paths.rerun}/segment/${key}
+      deps:
+        - stages/segment.py
+        - meansend/segmentation.py
+        - ${paths.simulate}/${key}/trials.parquet
+        - ${paths.render}/${key}/frames.parquet
+      params:
+        - seed
+        - segment
+        - rerun
+      outs:
+        - ${paths.segment}/${key}/points.parquet
+        - ${paths.segment}/${key}/dropped.parquet
+        - ${paths.rerun}/segment/${key}:
+            cache: false
+      metrics:
+        - ${paths.reports}/segment/${key}.json:
+            cache: false
+
+  featurize:
+    foreach: ${actions}
+    do:
+      cmd: >-
+        python stages/featurize.py --action ${key}
+        --trials ${paths.simulate}/${key}/trials.parquet
+        --points ${paths.segment}/${key}/points.parquet
+        --out ${paths.featurize}/${key}/features.parquet
+        --rerun ${paths.rerun}/featurize/${key}
+      deps:
+        - stages/featurize.py
+        - meansend/features.py
+        - ${paths.simulate}/${key}/trials.parquet
+        - ${paths.segment}/${key}/points.parquet
+      params:
+        - featurize
+        - rerun
+      outs:
+        - ${paths.featurize}/${key}/features.parquet
+        - ${paths.rerun}/featurize/${key}:
+            cache: false
+
+  balance:
+    foreach: ${actions}
+    do:
+      cmd: >-
+        python stages/balance.py --action ${key}
+        --features ${paths.featurize}/${key}/features.parquet
+        --out ${paths.balance}/${key}/split.parquet
+        --report ${paths.reports}/balance/${key}.json
+      deps:
+        - stages/balance.py
+        - meansend/learning
+        - ${paths.featurize}/${key}/features.parquet
+      params:
+        - seed
+        - balance
+      outs:
+        - ${paths.balance}/${key}/split.parquet
+      metrics:
+        - ${paths.reports}/balance/${key}.json:
+            cache: false
+
+  train:
+    foreach: ${actions}
+    do:
+      cmd: >-
+        python stages/train.py --action ${key}
+        --features ${paths.featurize}/${key}/features.parquet
+        --split ${paths.balance}/${key}/split.parquet
+        --curve ${paths.reports}/train/${key}/curve.csv
+        --models ${paths.models}/${key}
+        --predictions ${paths.train}/${key}/predictions.parquet
+        --rerun ${paths.rerun}/train/${key}
+      deps:
+        - stages/train.py
+        - meansend/learning
+        - ${paths.featurize}/${key}/features.parquet
+        - ${paths.balance}/${key}/split.parquet
+      params:
+        - seed
+        - train
+        - rerun
+      outs:
+        - ${paths.models}/${key}
+        - ${paths.train}/${key}/predictions.parquet
+        - ${paths.rerun}/train/${key}:
+            cache: false
+        - ${paths.reports}/train/${key}/curve.csv:
+            cache: false

@@ -31,7 +31,7 @@ def _view(args: argparse.Namespace) -> None:
     from meansend.recording.viewer import open_viewer
 
     open_viewer(args.action, scene=args.scene, rerun_dir=args.rerun_dir, params=args.params,
-                dry_run=args.print_command)
+                dry_run=args.print_command, save=args.save)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -56,6 +56,8 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("--rerun-dir", default=None, help="override paths.rerun")
     view.add_argument("--print-command", action="store_true",
                       help="print the viewer command instead of running it")
+    view.add_argument("--save", metavar="FILE.rrd", default=None,
+                      help="merge every layer (and the layout) into one .rrd instead of opening it")
     view.set_defaults(func=_view)
     return parser
 

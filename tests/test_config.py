@@ -122,7 +122,7 @@ def test_every_params_key_and_path_dvc_yaml_names_exists():
     dvc = yaml.safe_load((ROOT / "dvc.yaml").read_text())
     params = yaml.safe_load((ROOT / "params.yaml").read_text())
     checked = 0
-    for name, stage, subs in _stage_instances(dvc, params):
+    for _name, stage, subs in _stage_instances(dvc, params):
         for entry in stage.get("params", []):
             key = entry if isinstance(entry, str) else next(iter(entry))
             key = key.replace("${key}", subs.get("key", ""))

@@ -1,30 +1,160 @@
-"""Schema of the `render` section: the simulated Kinect v1 and its noise model."""
+"""Schema of the `render` section: the simulated Kinect v1, its noise model and the lighting.
+
+Every noise term of DESIGN section 3 is its own subsection with an `enabled` switch, so a
+term can be turned off (`render.noise.axial.enabled=false`) without touching the others.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from meansend.config.checks import positive, require
+from meansend.config.checks import fraction, non_negative, positive, require
 
 
 @dataclass
 class CameraConfig:
+    """The Kinect's pose (robot frame, metres), intrinsics (pixels) and depth range (metres).
+
+    `near`/`far` are the sensor's range (no reading outside it); `clip_near`/`clip_far` are the
+    renderer's frustum, wider, so that a surface closer than `near` still hides what is behind it.
+    """
+
     position: list[float] = field(default_factory=lambda: [2.3, 0.0, 1.6])
     target: list[float] = field(default_factory=lambda: [0.7, 0.0, 0.0])
+    up: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0])
     width: int = 640
     height: int = 480
     focal_px: float = 580.0
     near: float = 0.8
     far: float = 4.0
+    clip_near: float = 0.05
+    clip_far: float = 20.0
 
     def __post_init__(self) -> None:
         require(len(self.position) == 3, "position", "must have 3 values")
         require(len(self.target) == 3, "target", "must have 3 values")
+        require(len(self.up) == 3, "up", "must have 3 values")
         require(self.width >= 8 and self.height >= 8, "width", "image must be at least 8 x 8")
         positive(self.focal_px, "focal_px")
         require(0 < self.near < self.far, "near", "must satisfy 0 < near < far")
+        require(0 < self.clip_near <= self.near, "clip_near", "must satisfy 0 < clip_near <= near")
+        require(self.clip_far >= self.far, "clip_far", "must be >= far")
+        view = [t - p for t, p in zip(self.target, self.position, strict=True)]
+        require(sum(v * v for v in view) > 0, "target", "must differ from position")
+        cross = [view[1] * self.up[2] - view[2] * self.up[1],
+                 view[2] * self.up[0] - view[0] * self.up[2],
+                 view[0] * self.up[1] - view[1] * self.up[0]]
+        require(sum(c * c for c in cross) > 1e-12, "up", "must not be parallel to the view direction")
+
+
+@dataclass
+class AxialNoiseConfig:
+    """Nguyen et al. 2012: sigma_z = base + quadratic*(z - offset)^2 m, plus
+    angular/sqrt(z) * theta^2/(pi/2 - theta)^2 where the surface angle theta > min_angle_deg."""
+
+    enabled: bool = True
+    base: float = 0.0012
+    quadratic: float = 0.0019
+    offset: float = 0.4
+    angular: float = 0.0001
+    min_angle_deg: float = 60.0
+
+    def __post_init__(self) -> None:
+        non_negative(self.base, "base")
+        non_negative(self.quadratic, "quadratic")
+        non_negative(self.angular, "angular")
+        require(0.0 <= self.min_angle_deg < 90.0, "min_angle_deg", "must be in [0, 90)")
+
+
+@dataclass
+class LateralNoiseConfig:
+    """Nguyen et al. 2012: pixel displacement sigma_L = base_px + angular*theta/(pi/2 - theta) px."""
+
+    enabled: bool = True
+    base_px: float = 0.8
+    angular: float = 0.035
+    max_px: float = 3.0  # displacements are clipped here: the theta term diverges at 90 degrees
+
+    def __post_init__(self) -> None:
+        non_negative(self.base_px, "base_px")
+        non_negative(self.angular, "angular")
+        positive(self.max_px, "max_px")
+
+
+@dataclass
+class QuantisationConfig:
+    """Khoshelham and Oude Elberink 2012: disparity f*b/z in steps of `subpixel` px."""
+
+    enabled: bool = True
+    baseline: float = 0.075
+    subpixel: float = 0.125
+
+    def __post_init__(self) -> None:
+        positive(self.baseline, "baseline")
+        positive(self.subpixel, "subpixel")
+
+
+@dataclass
+class ShadowConfig:
+    """Missing depth where the IR projector (`quantisation.baseline` to the camera's right)
+    cannot see the surface: the band beside each occluding edge."""
+
+    enabled: bool = True
+
+
+@dataclass
+class GrazingConfig:
+    """Missing depth where the angle between surface normal (estimated from depth) and ray
+    exceeds `max_angle_deg`; at occluding edges the estimated normal grazes, so edges drop too."""
+
+    enabled: bool = True
+    max_angle_deg: float = 78.0
+
+    def __post_init__(self) -> None:
+        require(0.0 < self.max_angle_deg < 90.0, "max_angle_deg", "must be in (0, 90)")
+
+
+@dataclass
+class ColourNoiseConfig:
+    """Gaussian noise on each colour channel, in 8-bit levels."""
+
+    enabled: bool = True
+    std: float = 2.0
+
+    def __post_init__(self) -> None:
+        non_negative(self.std, "std")
+
+
+@dataclass
+class NoiseConfig:
+    axial: AxialNoiseConfig = field(default_factory=AxialNoiseConfig)
+    lateral: LateralNoiseConfig = field(default_factory=LateralNoiseConfig)
+    quantisation: QuantisationConfig = field(default_factory=QuantisationConfig)
+    shadow: ShadowConfig = field(default_factory=ShadowConfig)
+    grazing: GrazingConfig = field(default_factory=GrazingConfig)
+    colour: ColourNoiseConfig = field(default_factory=ColourNoiseConfig)
+
+
+@dataclass
+class LightConfig:
+    """TinyRenderer's lighting. No specular term and ambient + diffuse <= 1 keep a surface's
+    rendered colour a brightness-scaled copy of its palette colour (the segmentation relies on it)."""
+
+    direction: list[float] = field(default_factory=lambda: [1.0, 0.5, 2.0])
+    ambient: float = 0.6
+    diffuse: float = 0.4
+    specular: float = 0.0
+    shadow: bool = False
+
+    def __post_init__(self) -> None:
+        require(len(self.direction) == 3, "direction", "must have 3 values")
+        fraction(self.ambient, "ambient")
+        fraction(self.diffuse, "diffuse")
+        fraction(self.specular, "specular")
 
 
 @dataclass
 class RenderConfig:
     camera: CameraConfig = field(default_factory=CameraConfig)
+    noise: NoiseConfig = field(default_factory=NoiseConfig)
+    light: LightConfig = field(default_factory=LightConfig)

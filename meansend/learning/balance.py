@@ -1,0 +1,152 @@
+"""Balance by COG distance, and the held-out test split (DESIGN section 7).
+
+The test split is drawn first, stratified by outcome, so that no decision about the
+training pool looks at a test scene. Each part is then balanced on its own: every scene of
+its rarer outcome is kept, and as many scenes of the commoner outcome are drawn, without
+replacement, each the nearest in COG distance to one kept scene (visited in random order).
+The two outcomes then have about the same distance distribution, so a classifier cannot
+predict the outcome from the distance between the objects alone.
+"""
+
+from __future__ import annotations
+
+import bisect
+import logging
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+from scipy.stats import ks_2samp
+
+from meansend.learning.seeds import learning_rng
+
+log = logging.getLogger(__name__)
+
+SPLIT_SCHEMA = pa.schema([
+    pa.field("scene_id", pa.int64(), nullable=False),
+    pa.field("split", pa.string(), nullable=False),  # "train" or "test"
+])
+
+
+@dataclass(frozen=True)
+class Balanced:
+    """The kept scenes, sorted by id: scene_id (n,) int64, split (n,) str; and the report."""
+
+    scene_id: np.ndarray
+    split: np.ndarray
+    report: dict[str, Any]
+
+    def table(self) -> pa.Table:
+        return pa.table({"scene_id": pa.array(self.scene_id, pa.int64()),
+                         "split": pa.array(self.split.tolist(), pa.string())}, schema=SPLIT_SCHEMA)
+
+
+def stratified_test_mask(success: np.ndarray, test_fraction: float,
+                         rng: np.random.Generator) -> np.ndarray:
+    """(N,) bool, True for test scenes: `test_fraction` of each outcome, rounded.
+
+    An outcome with two or more scenes puts at least one in each part; a single scene
+    goes to training, where it is of more use.
+    """
+    mask = np.zeros(len(success), dtype=bool)
+    for outcome in (False, True):
+        members = np.flatnonzero(success == outcome)
+        count = int(round(test_fraction * len(members)))
+        if len(members) >= 2:
+            count = min(max(count, 1), len(members) - 1)
+        else:
+            count = 0
+        mask[rng.permutation(members)[:count]] = True
+    return mask
+
+
+def match_by_distance(reference: np.ndarray, candidates: np.ndarray,
+                      rng: np.random.Generator) -> np.ndarray:
+    """Indices into `candidates` (metres), one per `reference` distance, without replacement.
+
+    Reference scenes are visited in random order; each takes the unused candidate nearest
+    to it (the nearer of its two sorted neighbours, the lower on a tie). Returns
+    (min(n, m),) int64.
+    """
+    order = np.argsort(candidates, kind="stable")
+    values, ids = candidates[order].tolist(), order.tolist()
+    picked = []
+    for r in reference[rng.permutation(len(reference))]:
+        if not values:
+            break
+        j = bisect.bisect_left(values, r)
+        if j == len(values) or (j > 0 and r - values[j - 1] <= values[j] - r):
+            j -= 1
+        picked.append(ids.pop(j))
+        del values[j]
+    return np.asarray(picked, dtype=np.int64)
+
+
+def balance_part(success: np.ndarray, distance: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Sorted indices of a half-positive, half-negative subset matched on `distance`."""
+    positives, negatives = np.flatnonzero(success), np.flatnonzero(~success)
+    if len(positives) <= len(negatives):
+        keep, pool = positives, negatives
+    else:
+        keep, pool = negatives, positives
+    if len(keep) == 0:
+        return np.zeros(0, dtype=np.int64)
+    drawn = pool[match_by_distance(distance[keep], distance[pool], rng)]
+    return np.sort(np.concatenate([keep, drawn]))
+
+
+def ks(success: np.ndarray, distance: np.ndarray) -> tuple[float, float]:
+    """Two-sample KS statistic and p-value of the positives' vs negatives' distances (NaN if one is empty)."""
+    positives, negatives = distance[success], distance[~success]
+    if len(positives) == 0 or len(negatives) == 0:
+        return float("nan"), float("nan")
+    result = ks_2samp(positives, negatives)
+    return float(result.statistic), float(result.pvalue)
+
+
+def balance(scene_id: np.ndarray, success: np.ndarray, distance: np.ndarray, *, action: str,
+            seed: int, test_fraction: float) -> Balanced:
+    """Balance one action's scenes and split them; see the module docstring.
+
+    scene_id (N,) int64, success (N,) bool, distance (N,) float64 metres between the
+    perceived centroids. Scenes with a non-finite distance are left out and counted.
+    """
+    finite = np.isfinite(distance)
+    ids, outcome, dist = scene_id[finite], success[finite], distance[finite]
+    test = stratified_test_mask(outcome, test_fraction, learning_rng(seed, action, "split"))
+    kept, parts = [], []
+    for index, (name, in_part) in enumerate((("train", ~test), ("test", test))):
+        rows = np.flatnonzero(in_part)
+        chosen = rows[balance_part(outcome[rows], dist[rows],
+                                   learning_rng(seed, action, "balance", index))]
+        kept.append(chosen)
+        parts.append(np.full(len(chosen), name, dtype=object))
+    rows, split = np.concatenate(kept), np.concatenate(parts)
+    order = np.argsort(ids[rows], kind="stable")
+    rows, split = rows[order], split[order]
+
+    n_pos, n_neg = int(outcome.sum()), int((~outcome).sum())
+    before, after = ks(outcome, dist), ks(outcome[rows], dist[rows])
+    notes = []
+    if (~finite).any():
+        notes.append(f"{int((~finite).sum())} scenes without a finite COG distance left out")
+    if min(n_pos, n_neg) == 0:
+        notes.append("one outcome only (%s): nothing to balance, the split is empty"
+                     % ("no successes" if n_pos == 0 else "no failures"))
+    elif not (split == "test").any():
+        notes.append("too few scenes of the rarer outcome for a test split")
+    report = {
+        "available": int(len(scene_id)), "available_positives": n_pos,
+        "available_negatives": n_neg, "dropped_nonfinite_distance": int((~finite).sum()),
+        "positives": int(outcome[rows].sum()), "negatives": int((~outcome[rows]).sum()),
+        "train": int((split == "train").sum()), "test": int((split == "test").sum()),
+        "matched_outcome": None if min(n_pos, n_neg) == 0 else
+        ("negatives" if n_pos <= n_neg else "positives"),
+        "ks_before": before[0], "ks_pvalue_before": before[1],
+        "ks_after": after[0], "ks_pvalue_after": after[1],
+        "note": "; ".join(notes) or None,
+    }
+    for note in notes:
+        log.warning("%s: %s", action, note)
+    return Balanced(ids[rows], split.astype(str) if len(split) else np.zeros(0, dtype=str), report)

@@ -1,0 +1,36 @@
+"""Classifiers from config: any scikit-learn estimator named by `_target_` (DESIGN section 7)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from sklearn.base import ClassifierMixin, is_classifier
+
+from meansend.errors import ConfigError
+
+KEY = "train.estimator"
+
+
+def build_estimator(config: Mapping[str, Any], random_state: int) -> ClassifierMixin:
+    """A fresh, unfitted classifier from `config` (a `_target_` mapping, nested ones allowed).
+
+    Every `random_state` parameter it has (a pipeline's steps included) is set to
+    `random_state`, so that fits are reproducible. The classifier must give probabilities.
+    """
+    from hydra.errors import InstantiationException
+    from hydra.utils import instantiate
+
+    try:
+        estimator = instantiate(dict(config), _convert_="all")
+    except InstantiationException as exc:
+        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ConfigError(f"{KEY}: cannot build {config.get('_target_')!r} ({reason})") from None
+    if not is_classifier(estimator):
+        raise ConfigError(f"{KEY}._target_: {config.get('_target_')!r} is not a classifier")
+    if not hasattr(estimator, "predict_proba"):
+        raise ConfigError(f"{KEY}: {config.get('_target_')!r} gives no probabilities "
+                          "(predict_proba); ROC AUC and Brier score need them")
+    seeds = {name: random_state for name in estimator.get_params(deep=True)
+             if name == "random_state" or name.endswith("__random_state")}
+    return estimator.set_params(**seeds)

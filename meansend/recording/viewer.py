@@ -1,0 +1,101 @@
+"""Open an action's recordings, every stage's layer together, in the Rerun viewer.
+
+The stages write `reports/rerun/<stage>/<action>/scene-<id>.rrd`; all files of one scene
+share a recording id, so the viewer shows them as one recording. A blueprint lays out the
+3D world beside the camera images and the scene's relation, outcome and predictions.
+"""
+
+from __future__ import annotations
+
+import logging
+import shlex
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from meansend.errors import MeansendError
+from meansend.recording import APPLICATION_ID
+
+log = logging.getLogger(__name__)
+
+
+def recording_files(rerun_dir: str | Path, action: str, scene: int | None = None) -> list[Path]:
+    """Every stage's recording files of `action` (of one scene if given), sorted by stage order."""
+    pattern = f"scene-{scene}.rrd" if scene is not None else "scene-*.rrd"
+    files = sorted(Path(rerun_dir).glob(f"*/{action}/{pattern}"))
+    if not files:
+        which = f"scene {scene} of {action}" if scene is not None else action
+        raise MeansendError(f"{rerun_dir}: no recordings of {which} (run `dvc repro` first; "
+                            f"sample scenes are 0 .. rerun.samples-1)")
+    return files
+
+
+def save_blueprint(path: str | Path) -> Path:
+    """Write the viewer layout: the 3D world beside colour, segmentation and depth, then text."""
+    import rerun.blueprint as rrb
+
+    blueprint = rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial3DView(name="World (robot frame)", origin="world",
+                              contents=["+ world/**", "- world/camera/colour",
+                                        "- world/camera/depth", "- world/camera/segmentation"]),
+            rrb.Vertical(
+                rrb.Spatial2DView(name="Kinect colour + segmentation", origin="world/camera",
+                                  contents=["+ world/camera/colour",
+                                            "+ world/camera/segmentation"]),
+                rrb.Spatial2DView(name="Kinect depth", origin="world/camera",
+                                  contents=["+ world/camera/depth"]),
+                rrb.Horizontal(
+                    rrb.TextDocumentView(name="Relation", origin="scene/relation"),
+                    rrb.TextDocumentView(name="Outcome", origin="scene/outcome"),
+                    rrb.DataframeView(name="Predicted success", origin="scene/prediction"),
+                ),
+                row_shares=[2, 2, 1],
+            ),
+            column_shares=[3, 2],
+        ),
+        collapse_panels=True,
+    )
+    path = Path(path)
+    blueprint.save(APPLICATION_ID, str(path))
+    return path
+
+
+def rerun_executable() -> str:
+    """The `rerun` CLI of this environment's rerun-sdk (beside the interpreter), else on PATH."""
+    beside = Path(sys.executable).parent / "rerun"
+    exe = str(beside) if beside.is_file() else shutil.which("rerun")
+    if exe is None:
+        raise MeansendError("rerun: the viewer is not on PATH (it comes with rerun-sdk; "
+                            "activate the project's virtual environment)")
+    return exe
+
+
+def open_viewer(action: str, *, scene: int | None = None, rerun_dir: str | None = None,
+                params: str = "params.yaml", dry_run: bool = False, save: str | None = None) -> None:
+    """Open (or, with `save`, merge into one .rrd) every layer of `action`'s sample scenes."""
+    if rerun_dir is None:
+        from meansend.config import load_params
+
+        cfg = load_params(params)
+        cfg.action(action)
+        rerun_dir = cfg.paths.rerun
+    files = recording_files(rerun_dir, action, scene)
+    with tempfile.TemporaryDirectory(prefix="meansend-") as tmp:
+        blueprint = save_blueprint(Path(tmp) / "layout.rbl")
+        if save is not None:
+            command = [rerun_executable(), "rrd", "merge", *map(str, files), str(blueprint),
+                       "-o", save]
+        else:
+            command = [rerun_executable(), *map(str, files), str(blueprint)]
+        if dry_run:
+            print(shlex.join(command))
+            return
+        log.info("%s %d recording files of %s", "merging" if save else "opening", len(files), action)
+        # The viewer reads the layout file while it runs: the block ends when it exits.
+        result = subprocess.run(command, check=False, capture_output=save is not None, text=True)
+    if result.returncode != 0:
+        detail = (result.stderr or "").strip().splitlines()[-1:] if save is not None else []
+        raise MeansendError(f"rerun exited with status {result.returncode} {' '.join(detail)}".strip())

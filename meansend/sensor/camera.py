@@ -1,0 +1,172 @@
+"""The Kinect's pinhole geometry: intrinsics, pose, pybullet matrices, metric depth, back-projection.
+
+Conventions. Pixel (u, v) is column u, row v, row 0 at the top; its centre is at integer
+coordinates, so the principal point of a W x H image is ((W - 1)/2, (H - 1)/2). The camera
+frame is the optical one (x right, y down, z forward, as Rerun's RDF); depth is z in that
+frame, in metres, not the distance along the ray.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from meansend.config.render import CameraConfig
+
+
+@dataclass(frozen=True)
+class Intrinsics:
+    """Pinhole intrinsics: image size (pixels), focal lengths and principal point (pixels),
+    the sensor's depth range and the renderer's clip planes (metres)."""
+
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    near: float
+    far: float
+    clip_near: float
+    clip_far: float
+
+    @property
+    def matrix(self) -> np.ndarray:
+        """(3, 3) float64 K, pixels."""
+        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self), sort_keys=True)
+
+    @classmethod
+    def from_json(cls, text: str) -> Intrinsics:
+        return cls(**json.loads(text))
+
+
+@dataclass(frozen=True)
+class CameraPose:
+    """The camera in the robot frame: `rotation` (3, 3) float64 maps optical-frame vectors to
+    robot-frame vectors (its columns are the camera's x right, y down, z forward); `position`
+    (3,) float64 metres. Also kept: the `target` and `up` it was built from (for pybullet)."""
+
+    position: np.ndarray
+    rotation: np.ndarray
+    target: np.ndarray
+    up: np.ndarray
+
+    def to_json(self) -> str:
+        return json.dumps({"position": self.position.tolist(), "rotation": self.rotation.tolist(),
+                           "target": self.target.tolist(), "up": self.up.tolist()}, sort_keys=True)
+
+    @classmethod
+    def from_json(cls, text: str) -> CameraPose:
+        data = json.loads(text)
+        return cls(**{k: np.asarray(data[k], dtype=np.float64)
+                      for k in ("position", "rotation", "target", "up")})
+
+
+@dataclass(frozen=True)
+class Camera:
+    intrinsics: Intrinsics
+    pose: CameraPose
+
+
+def camera_from_config(cfg: CameraConfig) -> Camera:
+    """The Kinect of `render.camera`: square pixels, principal point at the image centre."""
+    intrinsics = Intrinsics(
+        width=cfg.width, height=cfg.height, fx=cfg.focal_px, fy=cfg.focal_px,
+        cx=(cfg.width - 1) / 2.0, cy=(cfg.height - 1) / 2.0,
+        near=cfg.near, far=cfg.far, clip_near=cfg.clip_near, clip_far=cfg.clip_far)
+    return Camera(intrinsics, look_at(cfg.position, cfg.target, cfg.up))
+
+
+def look_at(position, target, up) -> CameraPose:
+    """The pose of a camera at `position` looking at `target`, image up towards `up` (robot frame)."""
+    position = np.asarray(position, dtype=np.float64)
+    target = np.asarray(target, dtype=np.float64)
+    up = np.asarray(up, dtype=np.float64)
+    forward = target - position
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, up)
+    right /= np.linalg.norm(right)
+    down = np.cross(forward, right)
+    return CameraPose(position, np.stack([right, down, forward], axis=1), target, up)
+
+
+def view_matrix(pose: CameraPose) -> list[float]:
+    """pybullet's view matrix (OpenGL, column-major 16 floats) of `pose`."""
+    # OpenGL's camera looks down -z with y up: flip the optical frame's y and z.
+    gl_from_robot = np.diag([1.0, -1.0, -1.0]) @ pose.rotation.T
+    view = np.eye(4)
+    view[:3, :3] = gl_from_robot
+    view[:3, 3] = -gl_from_robot @ pose.position
+    return view.T.reshape(-1).tolist()
+
+
+def projection_matrix(k: Intrinsics) -> list[float]:
+    """pybullet's projection matrix (OpenGL, column-major 16 floats) for intrinsics `k`.
+
+    Built from the intrinsics rather than a field of view so that the principal point and
+    the clip planes are exactly those of `k`: pixel centre (cx, cy) maps to the image centre.
+    """
+    n, f = k.clip_near, k.clip_far
+    proj = np.zeros((4, 4))
+    proj[0, 0] = 2.0 * k.fx / k.width
+    proj[1, 1] = 2.0 * k.fy / k.height
+    # NDC x = 2*(u + 0.5)/W - 1 at pixel centre u; with y up in OpenGL, rows count downwards.
+    proj[0, 2] = 1.0 - 2.0 * (k.cx + 0.5) / k.width
+    proj[1, 2] = 2.0 * (k.cy + 0.5) / k.height - 1.0
+    proj[2, 2] = -(f + n) / (f - n)
+    proj[2, 3] = -2.0 * f * n / (f - n)
+    proj[3, 2] = -1.0
+    return proj.T.reshape(-1).tolist()
+
+
+def metric_depth(buffer: np.ndarray, k: Intrinsics) -> np.ndarray:
+    """Depth z (H, W) float32, metres, from the renderer's depth buffer (H, W) in [0, 1]:
+    z = far*near/(far - (far - near)*d) with the clip planes; NaN outside [k.near, k.far]
+    (including pixels that hit nothing)."""
+    d = np.asarray(buffer, dtype=np.float64)
+    n, f = k.clip_near, k.clip_far
+    z = f * n / (f - (f - n) * d)
+    z[(z < k.near) | (z > k.far) | (d >= 1.0)] = np.nan
+    return z.astype(np.float32)
+
+
+def pixel_rays(k: Intrinsics) -> np.ndarray:
+    """(H, W, 3) float64: the optical-frame point at depth z = 1 m behind each pixel centre."""
+    u = (np.arange(k.width, dtype=np.float64) - k.cx) / k.fx
+    v = (np.arange(k.height, dtype=np.float64) - k.cy) / k.fy
+    rays = np.empty((k.height, k.width, 3))
+    rays[..., 0] = u[None, :]
+    rays[..., 1] = v[:, None]
+    rays[..., 2] = 1.0
+    return rays
+
+
+def camera_points(depth: np.ndarray, k: Intrinsics) -> np.ndarray:
+    """(H, W, 3) float64 optical-frame points, metres, of a depth image (H, W); NaN where depth is."""
+    return pixel_rays(k) * np.asarray(depth, dtype=np.float64)[..., None]
+
+
+def backproject(depth: np.ndarray, mask: np.ndarray, camera: Camera) -> np.ndarray:
+    """(N, 3) float64 robot-frame points, metres, of the pixels in boolean `mask` (H, W) that
+    have a depth reading; rows in image order (row-major)."""
+    k = camera.intrinsics
+    rows, cols = np.nonzero(mask & np.isfinite(depth))
+    z = depth[rows, cols].astype(np.float64)
+    local = np.stack([(cols - k.cx) / k.fx * z, (rows - k.cy) / k.fy * z, z], axis=1)
+    return local @ camera.pose.rotation.T + camera.pose.position
+
+
+def project(points: np.ndarray, camera: Camera) -> tuple[np.ndarray, np.ndarray]:
+    """Pixel coordinates (N, 2) float64 (u, v) and depths (N,) float64 metres of robot-frame
+    points (N, 3); depth <= 0 means behind the camera."""
+    local = (np.asarray(points, dtype=np.float64) - camera.pose.position) @ camera.pose.rotation
+    k = camera.intrinsics
+    z = local[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        uv = np.stack([k.fx * local[:, 0] / z + k.cx, k.fy * local[:, 1] / z + k.cy], axis=1)
+    return uv, z

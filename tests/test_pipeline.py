@@ -1,0 +1,150 @@
+"""End to end: the real `dvc` CLI runs the whole pipeline on the tiny profile in a copy of the repo.
+
+One module-scoped run (`dvc exp run -S profile=tiny`, as a user would), then checks of what
+it made, that a second `dvc repro` does nothing, and that changing one lift param makes only
+lift's chain and the cross-action stages run again.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+ACTIONS = ["pull", "push", "lift", "pour", "take", "put", "unobstruct", "rake-pull", "rake-push"]
+PER_ACTION = ["simulate", "render", "segment", "featurize", "balance", "train"]
+CROSS_ACTION = ["evaluate", "correlate"]
+SPACES = ["pca", "1d", "2d", "3d"]
+
+pytestmark = pytest.mark.slow
+
+
+def _env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
+    for role in ("AUTHOR", "COMMITTER"):
+        env.setdefault(f"GIT_{role}_NAME", "meansend test")
+        env.setdefault(f"GIT_{role}_EMAIL", "test@meansend.invalid")
+    env["MEANSEND_WORKERS"] = "2"
+    return env
+
+
+def _run(args: list[str], cwd: Path, timeout: float = 600) -> subprocess.CompletedProcess:
+    result = subprocess.run(args, cwd=cwd, env=_env(), capture_output=True, text=True,
+                            timeout=timeout, check=False)
+    assert result.returncode == 0, f"{' '.join(args)} failed:\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}"
+    return result
+
+
+def _copy_worktree(dest: Path) -> None:
+    """The working tree as git sees it (tracked and untracked, not ignored), as a fresh repo."""
+    listed = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+                            cwd=ROOT, capture_output=True, check=True).stdout.decode().split("\0")
+    for name in filter(None, listed):
+        source = ROOT / name
+        if source.is_file():
+            (dest / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(source, dest / name)
+    for args in (["git", "init", "-q", "-b", "main"], ["git", "add", "-A"],
+                 ["git", "commit", "-q", "-m", "copy of the working tree"]):
+        _run(args, dest)
+
+
+@pytest.fixture(scope="module")
+def repo(tmp_path_factory) -> dict:
+    path = tmp_path_factory.mktemp("e2e") / "meansend"
+    path.mkdir()
+    _copy_worktree(path)
+    start = time.perf_counter()
+    result = _run(["dvc", "exp", "run", "-S", "profile=tiny"], path, timeout=900)
+    return {"path": path, "seconds": time.perf_counter() - start, "log": result.stdout + result.stderr}
+
+
+def _stages(log: str) -> list[str]:
+    return [line.split("'")[1] for line in log.splitlines() if line.startswith("Running stage '")]
+
+
+def test_every_stage_ran(repo):
+    ran = set(_stages(repo["log"]))
+    expected = {f"{s}@{a}" for s in PER_ACTION for a in ACTIONS} | set(CROSS_ACTION)
+    assert expected <= ran, f"did not run: {sorted(expected - ran)}"
+    lock = yaml.safe_load((repo["path"] / "dvc.lock").read_text())
+    assert expected <= set(lock["stages"])
+    print(f"tiny profile: {repo['seconds']:.0f} s for {len(ran)} stages")
+
+
+def test_params_yaml_is_the_tiny_profile(repo):
+    params = yaml.safe_load((repo["path"] / "params.yaml").read_text())
+    assert params["profile"] == "tiny"
+
+
+def test_metrics_for_nine_actions_and_four_spaces(repo):
+    params = yaml.safe_load((repo["path"] / "params.yaml").read_text())
+    reports = repo["path"] / params["paths"]["reports"]
+    metrics = json.loads((reports / "evaluate" / "metrics.json").read_text())
+    assert sorted(metrics) == sorted(ACTIONS)
+    keys = {"accuracy", "accuracy_ci95", "roc_auc", "brier", "learning_auc", "n_to_90"}
+    for action in ACTIONS:
+        assert sorted(metrics[action]) == sorted(SPACES)
+        for space in SPACES:
+            assert set(metrics[action][space]) == keys
+    phi = json.loads((reports / "correlate" / "phi.json").read_text())
+    assert sorted(phi) == sorted(ACTIONS)
+    for action in ACTIONS:
+        assert set(phi[action]) == {"inside", "ontop", "behind", "beside"}
+    for action in ACTIONS:
+        simulate = json.loads((reports / "simulate" / f"{action}.json").read_text())
+        assert set(simulate) == {"trials", "success_rate", "by_relation"}
+        assert simulate["trials"] == params["simulate"]["trials"]
+
+
+def test_figures_exist(repo):
+    params = yaml.safe_load((repo["path"] / "params.yaml").read_text())
+    figures = repo["path"] / params["paths"]["figures"]
+    for name in ("learning_curves.png", "relations.png"):
+        data = (figures / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
+
+
+def test_every_recording_verifies_and_merges(repo):
+    params = yaml.safe_load((repo["path"] / "params.yaml").read_text())
+    rerun_dir = repo["path"] / params["paths"]["rerun"]
+    files = sorted(rerun_dir.rglob("*.rrd"))
+    stages = {f.relative_to(rerun_dir).parts[0] for f in files}
+    assert {"simulate", "render", "segment", "featurize", "train"} <= stages
+    rerun = str(Path(sys.executable).parent / "rerun")
+    _run([rerun, "rrd", "verify", *map(str, files)], repo["path"])
+    merged = repo["path"] / "lift-merged.rrd"
+    _run([str(Path(sys.executable).parent / "meansend"), "view", "lift", "--scene", "0", "--save", str(merged)],
+         repo["path"])
+    printed = _run([rerun, "rrd", "print", str(merged)], repo["path"]).stdout
+    for entity in ("world/objects/toy", "world/camera/depth", "world/points/toy", "world/pca/toy",
+                   "scene/relation", "scene/outcome", "scene/prediction"):
+        assert entity in printed, f"{entity} missing from the merged lift recording"
+
+
+def test_second_repro_is_a_no_op(repo):
+    start = time.perf_counter()
+    result = _run(["dvc", "repro"], repo["path"])
+    assert _stages(result.stdout) == []
+    print(f"no-op dvc repro: {time.perf_counter() - start:.1f} s")
+
+
+def test_changing_a_lift_param_reruns_only_lift_and_cross_action_stages(repo):
+    path = repo["path"]
+    params = yaml.safe_load((path / "params.yaml").read_text())
+    params["actions"]["lift"]["lift_height"] = params["actions"]["lift"]["lift_height"] + 0.05
+    (path / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
+    status = json.loads(_run(["dvc", "status", "--json"], path).stdout)
+    assert set(status) == {"simulate@lift"}
+    ran = set(_stages(_run(["dvc", "repro"], path).stdout))
+    assert "simulate@lift" in ran
+    assert ran <= {f"{s}@lift" for s in PER_ACTION} | set(CROSS_ACTION), sorted(ran)
