@@ -152,3 +152,51 @@ stages:
             cache: false
         - ${paths.reports}/train/${key}/curve.csv:
             cache: false
+
+  evaluate:
+    cmd: >-
+      python stages/evaluate.py
+      --curves ${paths.reports}/train
+      --metrics ${paths.reports}/evaluate/metrics.json
+      --plot ${paths.reports}/evaluate/curves.csv
+      --figure ${paths.figures}/learning_curves.png
+    deps:
+      - stages/evaluate.py
+      - meansend/learning
+      - ${paths.reports}/train
+    params:
+      - evaluate
+      - train.spaces
+    outs:
+      - ${paths.figures}/learning_curves.png:
+          cache: false
+      - ${paths.reports}/evaluate/curves.csv:
+          cache: false
+    metrics:
+      - ${paths.reports}/evaluate/metrics.json:
+          cache: false
+
+  correlate:
+    cmd: >-
+      python stages/correlate.py
+      --predictions ${paths.train}
+      --features ${paths.featurize}
+      --phi ${paths.reports}/correlate/phi.json
+      --csv ${paths.reports}/correlate/phi.csv
+      --figure ${paths.figures}/relations.png
+    deps:
+      - stages/correlate.py
+      - meansend/learning
+      - ${paths.train}
+      - ${paths.featurize}
+    params:
+      - correlate
+      - train.spaces
+    outs:
+      - ${paths.figures}/relations.png:
+          cache: false
+      - ${paths.reports}/correlate/phi.csv:
+          cache: false
+    metrics:
+      - ${paths.reports}/correlate/phi.json:
+          cache: false

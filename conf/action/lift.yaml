@@ -5,5 +5,10 @@ defaults:
 program: lift
 partner: base
 placement: {ontop: 0.3, inside: 0.35, beside: 0.35, behind: 0.0}
+wait_steps: 60
+grip_depth: 0.03       # fingertips this far below the base's top ...
+min_tool_height: 0.008 # ... but never lower than this above the table
+rim_inset: 0.006       # the grasp aims this far inside the base's near edge
+rim_gap: 0.05          # the fingers open this far apart over the rim
 lift_height: 0.20
-success_rise: 0.10  # the toy rose at least this much
+success_rise: 0.10     # the toy rose at least this much

@@ -5,6 +5,11 @@ defaults:
 program: pour
 partner: base
 placement: {ontop: 0.3, inside: 0.35, beside: 0.35, behind: 0.0}
+wait_steps: 120
+grip_depth: 0.03
+min_tool_height: 0.008
+rim_inset: 0.006
+rim_gap: 0.05
 lift_height: 0.15
 tilt_deg: 120.0
-success_distance: 0.10  # the toy moved at least this far and rests on the table
+success_distance: 0.10 # the toy moved at least this far and rests on the table

@@ -5,4 +5,8 @@ defaults:
 program: put
 partner: base
 placement: {ontop: 0.2, inside: 0.2, beside: 0.6, behind: 0.0}
-carry_height: 0.25
+wait_steps: 60
+grip_depth: 0.04
+min_tool_height: 0.008
+carry_height: 0.25     # carried this far above the base's top
+release_height: 0.03   # released with the toy's bottom this far above the base's top

@@ -5,5 +5,9 @@ defaults:
 program: rake-pull
 partner: rake
 placement: {ontop: 0.0, inside: 0.0, beside: 0.5, behind: 0.5}
+wait_steps: 60
+hold_height: 0.12     # the rake's tines this far above the table in the scene
+head_side: far        # `behind` scenes put the head beyond the toy
+tine_clearance: 0.005 # the stroke runs with the tines this far above the table
 drag_distance: 0.40
 success_distance: 0.10

@@ -5,5 +5,9 @@ defaults:
 program: rake-push
 partner: rake
 placement: {ontop: 0.0, inside: 0.0, beside: 0.5, behind: 0.5}
+wait_steps: 60
+hold_height: 0.12
+head_side: near       # `behind` scenes put the head between the robot and the toy
+tine_clearance: 0.005
 push_distance: 0.30
 success_distance: 0.10

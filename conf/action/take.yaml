@@ -5,5 +5,8 @@ defaults:
 program: take
 partner: base
 placement: {ontop: 0.3, inside: 0.3, beside: 0.4, behind: 0.0}
+wait_steps: 60
+grip_depth: 0.04
+min_tool_height: 0.008
 lift_height: 0.20
-success_rise: 0.10  # the toy rose at least this much, held by the gripper
+success_rise: 0.10     # the toy rose at least this much, held by the gripper

@@ -5,5 +5,8 @@ defaults:
 program: unobstruct
 partner: obstacle
 placement: {ontop: 0.0, inside: 0.0, beside: 0.5, behind: 0.5}
+wait_steps: 60
 push_distance: 0.30
 max_toy_motion: 0.05  # the toy moved less than this
+margin: 0.03          # the closed gripper this far from the obstacle's side
+tool_height: 0.04

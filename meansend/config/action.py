@@ -1,8 +1,9 @@
 """Schemas of the nine actions (`conf/action/<name>.yaml`, composed into `actions.<name>`).
 
-Every action shares the scene layout mixture (`placement`) and its partner category; each
-motor program adds its own distances, angles and success thresholds. `ACTION_SCHEMAS` maps
-the `program` name to its class, so a tenth action adds one class here and one yaml file.
+Every action shares the scene layout mixture (`placement`), its partner category and how
+long the world settles after the motion before the outcome is measured; each motor program
+adds its own distances, angles and success thresholds (metres, degrees). `ACTION_SCHEMAS`
+maps the `program` name to its class, so a tenth action adds one class here and one yaml.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from typing import Any
 from meansend.config.checks import fraction, non_negative, positive, require
 
 PARTNERS = ("base", "obstacle", "rake")
+HEAD_SIDES = ("far", "near")
 
 
 @dataclass
@@ -21,7 +23,8 @@ class PlacementConfig:
 
     ontop: the toy dropped onto the other object; inside: into it (containers only);
     beside: anywhere else in the workspace; behind: the toy behind the other object as seen
-    from the robot (obstacles between robot and toy, rake heads near the toy).
+    from the robot (obstacles between robot and toy, rake heads next to the toy on the side
+    the stroke works from).
     """
 
     ontop: float = 0.0
@@ -41,10 +44,16 @@ class ActionConfig:
     program: str = ""
     partner: str = "base"
     placement: PlacementConfig = field(default_factory=PlacementConfig)
+    wait_steps: int = 60  # physics steps after the motion, before the outcome is measured
 
     def __post_init__(self) -> None:
         require(self.partner in PARTNERS, "partner",
                 f"must be one of {', '.join(PARTNERS)}, got {self.partner!r}")
+        require(self.wait_steps >= 0, "wait_steps", f"must be >= 0, got {self.wait_steps}")
+
+    def _positive(self, *names: str) -> None:
+        for name in names:
+            positive(getattr(self, name), name)
 
     @classmethod
     def schema_for(cls, data: Any) -> type:
@@ -60,14 +69,17 @@ class ActionConfig:
 
 @dataclass
 class PullConfig(ActionConfig):
+    """The closed gripper `margin` beyond the base's far edge at `tool_height`, dragged."""
+
     program: str = "pull"
     drag_distance: float = 0.25
     success_distance: float = 0.15
+    margin: float = 0.045
+    tool_height: float = 0.012
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        positive(self.drag_distance, "drag_distance")
-        positive(self.success_distance, "success_distance")
+        self._positive("drag_distance", "success_distance", "margin", "tool_height")
 
 
 @dataclass
@@ -75,27 +87,53 @@ class PushConfig(ActionConfig):
     program: str = "push"
     push_distance: float = 0.25
     success_distance: float = 0.15
+    margin: float = 0.045
+    tool_height: float = 0.012
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        positive(self.push_distance, "push_distance")
-        positive(self.success_distance, "success_distance")
+        self._positive("push_distance", "success_distance", "margin", "tool_height")
 
 
 @dataclass
-class LiftConfig(ActionConfig):
+class GraspConfig(ActionConfig):
+    """Where the fingertips go: `grip_depth` below the object's top, never lower than
+    `min_tool_height` above the table."""
+
+    grip_depth: float = 0.03
+    min_tool_height: float = 0.008
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self._positive("grip_depth", "min_tool_height")
+
+
+@dataclass
+class RimGraspConfig(GraspConfig):
+    """A grasp of the base's near wall, aimed `rim_inset` inside its near edge, the fingers
+    opened `rim_gap` apart."""
+
+    rim_inset: float = 0.006
+    rim_gap: float = 0.05
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self._positive("rim_inset", "rim_gap")
+
+
+@dataclass
+class LiftConfig(RimGraspConfig):
     program: str = "lift"
     lift_height: float = 0.20
     success_rise: float = 0.10
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        positive(self.lift_height, "lift_height")
-        positive(self.success_rise, "success_rise")
+        self._positive("lift_height", "success_rise")
 
 
 @dataclass
-class PourConfig(ActionConfig):
+class PourConfig(RimGraspConfig):
     program: str = "pour"
     lift_height: float = 0.15
     tilt_deg: float = 120.0
@@ -103,31 +141,34 @@ class PourConfig(ActionConfig):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        positive(self.lift_height, "lift_height")
+        self._positive("lift_height", "success_distance")
         require(0 < self.tilt_deg <= 180, "tilt_deg", f"must be in (0, 180], got {self.tilt_deg}")
-        positive(self.success_distance, "success_distance")
 
 
 @dataclass
-class TakeConfig(ActionConfig):
+class TakeConfig(GraspConfig):
     program: str = "take"
+    grip_depth: float = 0.04
     lift_height: float = 0.20
     success_rise: float = 0.10
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        positive(self.lift_height, "lift_height")
-        positive(self.success_rise, "success_rise")
+        self._positive("lift_height", "success_rise")
 
 
 @dataclass
-class PutConfig(ActionConfig):
+class PutConfig(GraspConfig):
+    """Carry `carry_height` above the base's top, release the toy `release_height` above it."""
+
     program: str = "put"
+    grip_depth: float = 0.04
     carry_height: float = 0.25
+    release_height: float = 0.03
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        positive(self.carry_height, "carry_height")
+        self._positive("carry_height", "release_height")
 
 
 @dataclass
@@ -136,37 +177,53 @@ class UnobstructConfig(ActionConfig):
     partner: str = "obstacle"
     push_distance: float = 0.30
     max_toy_motion: float = 0.05
+    margin: float = 0.03
+    tool_height: float = 0.04
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        positive(self.push_distance, "push_distance")
-        positive(self.max_toy_motion, "max_toy_motion")
+        self._positive("push_distance", "max_toy_motion", "margin", "tool_height")
 
 
 @dataclass
-class RakePullConfig(ActionConfig):
-    program: str = "rake-pull"
+class RakeConfig(ActionConfig):
+    """The rake is held with its tines `hold_height` above the table; a `behind` scene puts
+    the head on the toy's `head_side` (far: beyond it, near: between robot and toy); the
+    stroke runs with the tines `tine_clearance` above the table."""
+
     partner: str = "rake"
+    hold_height: float = 0.12
+    head_side: str = "far"
+    tine_clearance: float = 0.005
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        self._positive("hold_height", "tine_clearance")
+        require(self.head_side in HEAD_SIDES, "head_side",
+                f"must be one of {', '.join(HEAD_SIDES)}, got {self.head_side!r}")
+
+
+@dataclass
+class RakePullConfig(RakeConfig):
+    program: str = "rake-pull"
     drag_distance: float = 0.40
     success_distance: float = 0.10
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        positive(self.drag_distance, "drag_distance")
-        positive(self.success_distance, "success_distance")
+        self._positive("drag_distance", "success_distance")
 
 
 @dataclass
-class RakePushConfig(ActionConfig):
+class RakePushConfig(RakeConfig):
     program: str = "rake-push"
-    partner: str = "rake"
+    head_side: str = "near"
     push_distance: float = 0.30
     success_distance: float = 0.10
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        positive(self.push_distance, "push_distance")
-        positive(self.success_distance, "success_distance")
+        self._positive("push_distance", "success_distance")
 
 
 ACTION_SCHEMAS: dict[str, type[ActionConfig]] = {

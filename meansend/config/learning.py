@@ -13,9 +13,11 @@ SPACES = ("pca", "1d", "2d", "3d")
 @dataclass
 class BalanceConfig:
     test_fraction: float = 0.25
+    caliper: float = 0.0
 
     def __post_init__(self) -> None:
         require(0 < self.test_fraction < 1, "test_fraction", "must be in (0, 1)")
+        require(self.caliper >= 0, "caliper", f"must be >= 0 metres, got {self.caliper!r}")
 
 
 @dataclass
@@ -23,12 +25,14 @@ class TrainConfig:
     spaces: list[str] = field(default_factory=lambda: list(SPACES))
     min_size: int = 10
     max_size: int = 3000
-    sizes: int = 8
+    sizes: int = 6
     repeats: int = 5
     estimator: dict[str, Any] = field(default_factory=lambda: {
-        "_target_": "sklearn.ensemble.RandomForestClassifier", "n_estimators": 100})
+        "_target_": "sklearn.ensemble.RandomForestClassifier", "n_estimators": 50})
 
     def __post_init__(self) -> None:
+        require(len(self.spaces) > 0, "spaces", "must name at least one state space")
+        require(len(set(self.spaces)) == len(self.spaces), "spaces", "must not repeat a space")
         for i, space in enumerate(self.spaces):
             require(space in SPACES, f"spaces[{i}]", f"unknown space {space!r} (known: {SPACES})")
         require(2 <= self.min_size <= self.max_size, "min_size", "must satisfy 2 <= min_size <= max_size")
@@ -41,10 +45,15 @@ class TrainConfig:
 class EvaluateConfig:
     ci: float = 0.95
 
+    def __post_init__(self) -> None:
+        require(0 < self.ci < 1, "ci", f"must be in (0, 1), got {self.ci!r}")
+
 
 @dataclass
 class CorrelateConfig:
     space: str = "2d"
+    threshold: float = 0.5
 
     def __post_init__(self) -> None:
         require(self.space in SPACES, "space", f"unknown space {self.space!r} (known: {SPACES})")
+        require(0 < self.threshold < 1, "threshold", f"must be in (0, 1), got {self.threshold!r}")

@@ -6,6 +6,7 @@ term can be turned off (`render.noise.axial.enabled=false`) without touching the
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 from meansend.config.checks import fraction, non_negative, positive, require
@@ -133,6 +134,14 @@ class NoiseConfig:
     shadow: ShadowConfig = field(default_factory=ShadowConfig)
     grazing: GrazingConfig = field(default_factory=GrazingConfig)
     colour: ColourNoiseConfig = field(default_factory=ColourNoiseConfig)
+
+    def only(self, *terms: str) -> NoiseConfig:
+        """A copy with the named terms enabled and every other term disabled."""
+        names = [f.name for f in dataclasses.fields(self)]
+        unknown = sorted(set(terms) - set(names))
+        require(not unknown, "noise", f"unknown terms {unknown} (known: {', '.join(names)})")
+        return dataclasses.replace(self, **{
+            name: dataclasses.replace(getattr(self, name), enabled=name in terms) for name in names})
 
 
 @dataclass

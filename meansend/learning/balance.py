@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import bisect
 import logging
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -61,39 +62,48 @@ def stratified_test_mask(success: np.ndarray, test_fraction: float,
     return mask
 
 
-def match_by_distance(reference: np.ndarray, candidates: np.ndarray,
-                      rng: np.random.Generator) -> np.ndarray:
-    """Indices into `candidates` (metres), one per `reference` distance, without replacement.
+def match_by_distance(reference: np.ndarray, candidates: np.ndarray, rng: np.random.Generator,
+                      caliper: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs (reference index, candidate index) matched on distance (metres), without replacement.
 
     Reference scenes are visited in random order; each takes the unused candidate nearest
-    to it (the nearer of its two sorted neighbours, the lower on a tie). Returns
-    (min(n, m),) int64.
+    to it (the nearer of its two sorted neighbours, the lower on a tie). With `caliper` > 0
+    a reference scene whose nearest unused candidate is farther than `caliper` stays
+    unmatched. Returns two (k,) int64 arrays, k <= min(n, m).
     """
     order = np.argsort(candidates, kind="stable")
     values, ids = candidates[order].tolist(), order.tolist()
-    picked = []
-    for r in reference[rng.permutation(len(reference))]:
+    matched_reference, matched_candidate = [], []
+    for i in rng.permutation(len(reference)):
         if not values:
             break
+        r = reference[i]
         j = bisect.bisect_left(values, r)
         if j == len(values) or (j > 0 and r - values[j - 1] <= values[j] - r):
             j -= 1
-        picked.append(ids.pop(j))
+        if caliper > 0 and abs(values[j] - r) > caliper:
+            continue
+        matched_reference.append(int(i))
+        matched_candidate.append(ids.pop(j))
         del values[j]
-    return np.asarray(picked, dtype=np.int64)
+    return (np.asarray(matched_reference, dtype=np.int64),
+            np.asarray(matched_candidate, dtype=np.int64))
 
 
-def balance_part(success: np.ndarray, distance: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """Sorted indices of a half-positive, half-negative subset matched on `distance`."""
+def balance_part(success: np.ndarray, distance: np.ndarray, rng: np.random.Generator,
+                 caliper: float = 0.0) -> np.ndarray:
+    """Sorted indices of a half-positive, half-negative subset matched on `distance`.
+
+    The rarer outcome is the reference: all of it is kept, unless `caliper` > 0 leaves some
+    of it unmatched.
+    """
     positives, negatives = np.flatnonzero(success), np.flatnonzero(~success)
     if len(positives) <= len(negatives):
         keep, pool = positives, negatives
     else:
         keep, pool = negatives, positives
-    if len(keep) == 0:
-        return np.zeros(0, dtype=np.int64)
-    drawn = pool[match_by_distance(distance[keep], distance[pool], rng)]
-    return np.sort(np.concatenate([keep, drawn]))
+    reference, drawn = match_by_distance(distance[keep], distance[pool], rng, caliper)
+    return np.sort(np.concatenate([keep[reference], pool[drawn]]))
 
 
 def ks(success: np.ndarray, distance: np.ndarray) -> tuple[float, float]:
@@ -101,16 +111,21 @@ def ks(success: np.ndarray, distance: np.ndarray) -> tuple[float, float]:
     positives, negatives = distance[success], distance[~success]
     if len(positives) == 0 or len(negatives) == 0:
         return float("nan"), float("nan")
-    result = ks_2samp(positives, negatives)
+    with warnings.catch_warnings():
+        # with tied distances the exact p-value can fail; scipy then falls back to the
+        # asymptotic one, which is what we want, and says so in a warning per call
+        warnings.simplefilter("ignore", RuntimeWarning)
+        result = ks_2samp(positives, negatives)
     return float(result.statistic), float(result.pvalue)
 
 
 def balance(scene_id: np.ndarray, success: np.ndarray, distance: np.ndarray, *, action: str,
-            seed: int, test_fraction: float) -> Balanced:
+            seed: int, test_fraction: float, caliper: float = 0.0) -> Balanced:
     """Balance one action's scenes and split them; see the module docstring.
 
     scene_id (N,) int64, success (N,) bool, distance (N,) float64 metres between the
     perceived centroids. Scenes with a non-finite distance are left out and counted.
+    `caliper` (metres, 0 for none) bounds the distance between matched scenes.
     """
     finite = np.isfinite(distance)
     ids, outcome, dist = scene_id[finite], success[finite], distance[finite]
@@ -119,7 +134,7 @@ def balance(scene_id: np.ndarray, success: np.ndarray, distance: np.ndarray, *, 
     for index, (name, in_part) in enumerate((("train", ~test), ("test", test))):
         rows = np.flatnonzero(in_part)
         chosen = rows[balance_part(outcome[rows], dist[rows],
-                                   learning_rng(seed, action, "balance", index))]
+                                   learning_rng(seed, action, "balance", index), caliper)]
         kept.append(chosen)
         parts.append(np.full(len(chosen), name, dtype=object))
     rows, split = np.concatenate(kept), np.concatenate(parts)
@@ -143,7 +158,7 @@ def balance(scene_id: np.ndarray, success: np.ndarray, distance: np.ndarray, *, 
         "train": int((split == "train").sum()), "test": int((split == "test").sum()),
         "matched_outcome": None if min(n_pos, n_neg) == 0 else
         ("negatives" if n_pos <= n_neg else "positives"),
-        "ks_before": before[0], "ks_pvalue_before": before[1],
+        "caliper": caliper, "ks_before": before[0], "ks_pvalue_before": before[1],
         "ks_after": after[0], "ks_pvalue_after": after[1],
         "note": "; ".join(notes) or None,
     }

@@ -24,7 +24,9 @@ def build_estimator(config: Mapping[str, Any], random_state: int) -> ClassifierM
     try:
         estimator = instantiate(dict(config), _convert_="all")
     except InstantiationException as exc:
-        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        cause = exc.__cause__ or exc  # hydra wraps the import or constructor error
+        lines = [line.strip() for line in str(cause).splitlines() if line.strip()]
+        reason = (" ".join(lines[:2]) or type(cause).__name__).split(", set env var")[0]
         raise ConfigError(f"{KEY}: cannot build {config.get('_target_')!r} ({reason})") from None
     if not is_classifier(estimator):
         raise ConfigError(f"{KEY}._target_: {config.get('_target_')!r} is not a classifier")

@@ -109,15 +109,17 @@ def projection_matrix(k: Intrinsics) -> list[float]:
     """pybullet's projection matrix (OpenGL, column-major 16 floats) for intrinsics `k`.
 
     Built from the intrinsics rather than a field of view so that the principal point and
-    the clip planes are exactly those of `k`: pixel centre (cx, cy) maps to the image centre.
+    the clip planes are exactly those of `k`.
     """
     n, f = k.clip_near, k.clip_far
     proj = np.zeros((4, 4))
     proj[0, 0] = 2.0 * k.fx / k.width
     proj[1, 1] = 2.0 * k.fy / k.height
-    # NDC x = 2*(u + 0.5)/W - 1 at pixel centre u; with y up in OpenGL, rows count downwards.
-    proj[0, 2] = 1.0 - 2.0 * (k.cx + 0.5) / k.width
-    proj[1, 2] = 2.0 * (k.cy + 0.5) / k.height - 1.0
+    # TinyRenderer samples column u at NDC x = 2u/W - 1 and row v at NDC y = 1 - 2(v + 1)/H
+    # (pixel corners, not centres; tests/test_sensor_render.py measures it on a box), so these
+    # offsets put each sample on the ray of pixel centre (u, v) of K.
+    proj[0, 2] = 1.0 - 2.0 * k.cx / k.width
+    proj[1, 2] = 2.0 * (k.cy + 1.0) / k.height - 1.0
     proj[2, 2] = -(f + n) / (f - n)
     proj[2, 3] = -2.0 * f * n / (f - n)
     proj[3, 2] = -1.0

@@ -1,0 +1,81 @@
+"""Benchmark of the render stage: milliseconds per Kinect frame, split into its parts.
+
+    .venv/bin/python benchmarks/render.py [--frames 5] [--params params.yaml] [--trials PATH]
+
+Renders scenes (the first rows of a trials.parquet, or hand-made ones on the table) at the
+params' resolution in one process and prints the time per frame of the rebuild, the
+TinyRenderer call, the depth noise model and the colour noise.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from meansend.artifacts import read_table
+from meansend.config import load_params
+from meansend.seeding import scene_rng
+from meansend.sensor import camera_from_config, render_view
+from meansend.sensor.noise import kinect_depth, noisy_colour
+from meansend.world import Simulator, palette, rebuild
+
+OBJECTS = [("board", "small cube"), ("bowl", "die"), ("crate", "ball"), ("plate", "duck"),
+           ("tray", "lego brick"), ("pot", "cylinder")]
+
+
+def handmade_trials(n: int) -> list[dict]:
+    """n trial rows with a base and a toy on the table, the arm at rest (joints at zero)."""
+    rng = np.random.default_rng(0)
+    rows = []
+    for i in range(n):
+        other, toy = OBJECTS[i % len(OBJECTS)]
+        xy = rng.uniform([0.5, -0.5], [1.1, 0.5], size=(2, 2))
+        rows.append({"scene_id": i, "other_name": other, "other_category": "base", "toy_name": toy,
+                     "other_color": list(palette.OTHER["blue"]), "toy_color": list(palette.TOY["red"]),
+                     "other_position": [*xy[0], 0.0], "other_orientation": [0.0, 0.0, 0.0, 1.0],
+                     "toy_position": [*xy[1], 0.0], "toy_orientation": [0.0, 0.0, 0.0, 1.0],
+                     "robot_joints": [0.0] * 8})
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=5)
+    parser.add_argument("--params", default="params.yaml")
+    parser.add_argument("--trials", default=None, help="a trials.parquet to take scenes from")
+    args = parser.parse_args()
+    cfg = load_params(args.params)
+    if args.trials:
+        from meansend.simulate import TRIALS_SCHEMA
+
+        trials = read_table(args.trials, TRIALS_SCHEMA).slice(0, args.frames).to_pylist()
+    else:
+        trials = handmade_trials(args.frames)
+    camera = camera_from_config(cfg.render.camera)
+    times = {"rebuild": [], "tinyrenderer": [], "depth noise": [], "colour noise": []}
+    with Simulator(cfg.simulate, visual=True) as sim:
+        for trial in trials:
+            rng = scene_rng(cfg.seed, "benchmark", int(trial["scene_id"]), stream="render")
+            t0 = time.perf_counter()
+            rebuild(sim, trial)
+            t1 = time.perf_counter()
+            view = render_view(sim.client, camera, cfg.render.light)
+            t2 = time.perf_counter()
+            kinect_depth(view.depth, camera.intrinsics, cfg.render.noise, rng)
+            t3 = time.perf_counter()
+            noisy_colour(view.colour, cfg.render.noise.colour, rng)
+            t4 = time.perf_counter()
+            for key, dt in zip(times, (t1 - t0, t2 - t1, t3 - t2, t4 - t3), strict=True):
+                times[key].append(1000.0 * dt)
+    k = camera.intrinsics
+    print(f"render: {len(trials)} frames at {k.width} x {k.height}, one process")
+    for key, values in times.items():
+        print(f"  {key:<14} {np.median(values):7.1f} ms/frame (median)")
+    total = np.sum([np.median(v) for v in times.values()])
+    print(f"  {'total':<14} {total:7.1f} ms/frame")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,292 @@
+"""Colour segmentation of Kinect frames and back-projection to per-object point clouds.
+
+The paper's simple method (DESIGN section 4): each object has a colour of a known palette,
+so a pixel belongs to a role when its colour is nearest to that role's palette colour
+among all known colours (palette, table, floor, robot) and near enough. Colours are
+compared by chromaticity (r, g) = (R, G)/(R + G + B), which the renderer's lighting
+(ambient + diffuse, no specular) leaves unchanged, so shading does not split an object.
+The renderer's ground-truth mask is never read here except by `iou`, for the metric.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+from scipy import ndimage
+
+from meansend.artifacts import iter_batches
+from meansend.config.segment import SegmentConfig
+from meansend.errors import ArtifactError
+from meansend.parallel import map_chunks
+from meansend.render import (
+    FRAMES_SCHEMA,
+    LABELS,
+    ROLES,
+    SCENES_PER_CHUNK,
+    SCENES_PER_PASS,
+    decode_frame,
+)
+from meansend.sensor.camera import Camera, backproject, project
+from meansend.world import palette
+
+POINTS_SCHEMA = pa.schema([
+    pa.field("scene_id", pa.int64(), nullable=False),
+    pa.field("role", pa.string(), nullable=False),
+    pa.field("x", pa.float32(), nullable=False),
+    pa.field("y", pa.float32(), nullable=False),
+    pa.field("z", pa.float32(), nullable=False),
+])
+"""One row per point: robot frame, metres. Only scenes whose two objects were both kept."""
+
+DROPPED_SCHEMA = pa.schema([
+    pa.field("scene_id", pa.int64(), nullable=False),
+    pa.field("role", pa.string(), nullable=False),
+    pa.field("reason", pa.string(), nullable=False),
+    pa.field("points", pa.int64(), nullable=False),
+])
+"""One row per object that was dropped, with the points it had; its scene has no points."""
+
+OUT_OF_VIEW = "out_of_view"
+TOO_FEW_POINTS = "too_few_points"
+
+
+def chromaticity(rgb: np.ndarray) -> np.ndarray:
+    """(..., 2) float32 (r, g) chromaticity of (..., 3) uint8 RGB; black maps to (1/3, 1/3)."""
+    rgb = np.asarray(rgb, dtype=np.float32)
+    total = rgb.sum(axis=-1, keepdims=True)
+    safe = np.where(total > 0, total, 1.0)
+    return np.where(total > 0, rgb[..., :2] / safe, np.float32(1.0 / 3.0))
+
+
+def segment_colours(colour: np.ndarray, targets: Mapping[str, Sequence[int]],
+                    known: Sequence[Sequence[int]], cfg: SegmentConfig) -> np.ndarray:
+    """Label image (H, W) uint8 (0 none, 1 other, 2 toy) of a colour image (H, W, 3) uint8.
+
+    targets: the scene's colour per role ((3,) uint8 RGB each); known: every colour that
+    may appear (palette, table, floor, robot), the targets included or not. A pixel takes
+    a role's label when the nearest known colour in chromaticity is that role's, within
+    `cfg.max_chroma_distance`, and the pixel is not darker than `cfg.min_brightness`.
+    """
+    references = [tuple(int(c) for c in rgb) for rgb in known]
+    roles = {role: tuple(int(c) for c in targets[role]) for role in ROLES if role in targets}
+    for rgb in roles.values():
+        if rgb not in references:
+            references.append(rgb)
+    chroma = chromaticity(colour)
+    ref_chroma = chromaticity(np.asarray(references, dtype=np.uint8))
+    distance = np.full(colour.shape[:2], np.inf, dtype=np.float32)
+    nearest = np.zeros(colour.shape[:2], dtype=np.int64)
+    for i, ref in enumerate(ref_chroma):
+        d = np.hypot(chroma[..., 0] - ref[0], chroma[..., 1] - ref[1])
+        closer = d < distance
+        distance[closer] = d[closer]
+        nearest[closer] = i
+    bright = colour.astype(np.int32).sum(axis=-1) >= cfg.min_brightness
+    accepted = bright & (distance <= cfg.max_chroma_distance)
+    labels = np.zeros(colour.shape[:2], dtype=np.uint8)
+    for role, rgb in roles.items():
+        labels[accepted & (nearest == references.index(rgb))] = LABELS[role]
+    return labels
+
+
+def iou(predicted: np.ndarray, truth: np.ndarray) -> float:
+    """Intersection over union of two boolean masks (H, W); NaN when both are empty."""
+    union = np.count_nonzero(predicted | truth)
+    return float(np.count_nonzero(predicted & truth) / union) if union else float("nan")
+
+
+@dataclass(frozen=True)
+class ObjectCloud:
+    """One object's outcome in one scene: its points (N, 3) float32, metres, robot frame,
+    its colour-mask pixel count, its IoU with the ground truth (NaN when neither mask has a
+    pixel), and why it was dropped (None when kept)."""
+
+    role: str
+    points: np.ndarray
+    pixels: int
+    iou: float
+    reason: str | None
+
+
+def in_view(position: Sequence[float], camera: Camera) -> bool:
+    """Whether a robot-frame point (3,) metres projects inside the image and the depth range."""
+    uv, z = project(np.asarray(position, dtype=np.float64)[None, :], camera)
+    k = camera.intrinsics
+    u, v = uv[0]
+    return bool(k.near <= z[0] <= k.far and -0.5 <= u <= k.width - 0.5 and -0.5 <= v <= k.height - 0.5)
+
+
+def object_clouds(depth: np.ndarray, colour: np.ndarray, truth: np.ndarray, camera: Camera,
+                  targets: Mapping[str, Sequence[int]], positions: Mapping[str, Sequence[float]],
+                  known: Sequence[Sequence[int]], cfg: SegmentConfig) -> tuple[np.ndarray, list[ObjectCloud]]:
+    """Segment one frame: the label image (H, W) uint8 and one `ObjectCloud` per role.
+
+    depth (H, W) float32 metres (NaN = no reading), colour (H, W, 3) uint8, truth (H, W)
+    uint8 ground-truth labels (for the IoU only); targets: colour per role; positions: each
+    object's centre (3,) metres, robot frame, used only to name why an object was dropped.
+    """
+    labels = segment_colours(colour, targets, known, cfg)
+    structure = np.ones((3, 3), dtype=bool)
+    clouds = []
+    for role in ROLES:
+        mask = labels == LABELS[role]
+        pixels = int(np.count_nonzero(mask))
+        if cfg.erode_px > 0 and pixels:
+            mask = ndimage.binary_erosion(mask, structure, iterations=cfg.erode_px)
+        points = backproject(depth, mask, camera).astype(np.float32)
+        reason = None
+        if len(points) < cfg.min_points:
+            reason = TOO_FEW_POINTS if in_view(positions[role], camera) else OUT_OF_VIEW
+        clouds.append(ObjectCloud(role, points, pixels, iou(labels == LABELS[role],
+                                                            truth == LABELS[role]), reason))
+    return labels, clouds
+
+
+def points_table(scenes: Sequence[tuple[int, list[ObjectCloud]]]) -> pa.Table:
+    """POINTS_SCHEMA rows of the scenes whose every object was kept, in the order given."""
+    ids, roles, xyz = [], [], []
+    for scene_id, clouds in scenes:
+        if any(c.reason is not None for c in clouds):
+            continue
+        for cloud in clouds:
+            ids.append(np.full(len(cloud.points), scene_id, dtype=np.int64))
+            roles.extend([cloud.role] * len(cloud.points))
+            xyz.append(cloud.points)
+    points = np.concatenate(xyz) if xyz else np.empty((0, 3), dtype=np.float32)
+    return pa.table({
+        "scene_id": pa.array(np.concatenate(ids) if ids else np.empty(0, np.int64), pa.int64()),
+        "role": pa.array(roles, pa.string()),
+        "x": pa.array(points[:, 0], pa.float32()),
+        "y": pa.array(points[:, 1], pa.float32()),
+        "z": pa.array(points[:, 2], pa.float32()),
+    }, schema=POINTS_SCHEMA)
+
+
+def dropped_table(scenes: Sequence[tuple[int, list[ObjectCloud]]]) -> pa.Table:
+    """DROPPED_SCHEMA rows, one per dropped object, in the order given."""
+    rows = [(scene_id, c.role, c.reason, len(c.points))
+            for scene_id, clouds in scenes for c in clouds if c.reason is not None]
+    return pa.table({
+        "scene_id": pa.array([r[0] for r in rows], pa.int64()),
+        "role": pa.array([r[1] for r in rows], pa.string()),
+        "reason": pa.array([r[2] for r in rows], pa.string()),
+        "points": pa.array([r[3] for r in rows], pa.int64()),
+    }, schema=DROPPED_SCHEMA)
+
+
+def segment_report(scenes: Sequence[tuple[int, list[ObjectCloud]]]) -> dict:
+    """The metrics of `reports/segment/<a>.json`: IoU against the ground truth (median and
+    5th percentile, over the objects that are in either mask, all and per role), points per
+    kept object (median per role) and dropped objects by reason."""
+    clouds = [c for _, scene in scenes for c in scene]
+
+    def iou_stats(values: list[float]) -> dict:
+        values = [v for v in values if v == v]
+        if not values:
+            return {"median": float("nan"), "p5": float("nan"), "objects": 0}
+        return {"median": float(np.median(values)), "p5": float(np.percentile(values, 5)),
+                "objects": len(values)}
+
+    reasons: dict[str, int] = {}
+    for c in clouds:
+        if c.reason is not None:
+            reasons[c.reason] = reasons.get(c.reason, 0) + 1
+    kept = [scene_id for scene_id, scene in scenes if all(c.reason is None for c in scene)]
+    return {
+        "scenes": len(scenes),
+        "kept_scenes": len(kept),
+        "iou": {"all": iou_stats([c.iou for c in clouds]),
+                **{role: iou_stats([c.iou for c in clouds if c.role == role]) for role in ROLES}},
+        "points": {role: {"median": float(np.median(counts)) if counts else float("nan"),
+                          "min": int(min(counts)) if counts else 0}
+                   for role in ROLES
+                   for counts in [[len(c.points) for c in clouds if c.role == role and c.reason is None]]},
+        "dropped": dict(sorted(reasons.items())),
+    }
+
+
+@dataclass(frozen=True)
+class SegmentJob:
+    """What a worker needs to segment frames: the camera (from frames.parquet's metadata),
+    the `segment` params and every colour that may appear ((3,) uint8 RGB each)."""
+
+    camera: Camera
+    cfg: SegmentConfig
+    known: tuple[tuple[int, int, int], ...]
+
+
+@dataclass(frozen=True)
+class SceneInput:
+    """One scene to segment: its frames.parquet row (bytes) and, from its trial, the colour
+    ((3,) uint8 RGB) and base position ((3,) metres, robot frame) of each role."""
+
+    row: dict[str, Any]
+    targets: dict[str, tuple[int, int, int]]
+    positions: dict[str, tuple[float, float, float]]
+
+    @property
+    def scene_id(self) -> int:
+        return int(self.row["scene_id"])
+
+
+def known_colours() -> tuple[tuple[int, int, int], ...]:
+    """Every colour a frame may show: the role palettes, the table, the floor, the robot."""
+    return (*palette.PALETTE.values(), palette.TABLE, palette.FLOOR, palette.ROBOT)
+
+
+def trial_inputs(trials: pa.Table, path: str = "trials.parquet") -> dict[int, dict[str, Any]]:
+    """The columns segmentation needs of each trial (role colours and positions), by scene_id."""
+    columns = ["scene_id", *(f"{role}_{key}" for role in ROLES for key in ("color", "position"))]
+    missing = [c for c in columns if c not in trials.column_names]
+    if missing:
+        raise ArtifactError(f"{path}: missing column {missing[0]!r} (wrong schema)")
+    return {int(row["scene_id"]): row for row in trials.select(columns).to_pylist()}
+
+
+def segment_scene(job: SegmentJob, item: SceneInput) -> tuple[np.ndarray, list[ObjectCloud]]:
+    """The label image (H, W) uint8 and the clouds of one scene."""
+    frame = decode_frame(item.row, job.camera.intrinsics)
+    return object_clouds(frame.depth, frame.colour, frame.mask, job.camera, item.targets,
+                         item.positions, job.known, job.cfg)
+
+
+def segment_chunk(job: SegmentJob, items: list[SceneInput]) -> list[list[ObjectCloud]]:
+    """The clouds of each scene of a chunk, in order (a `map_chunks` worker)."""
+    return [segment_scene(job, item)[1] for item in items]
+
+
+def scene_inputs(batch: pa.RecordBatch, trials: Mapping[int, Mapping[str, Any]],
+                 path: str = "frames.parquet") -> list[SceneInput]:
+    """The scenes of a batch of frames.parquet rows, joined with their trial rows (by scene_id)."""
+    items = []
+    for row in batch.to_pylist():
+        trial = trials.get(int(row["scene_id"]))
+        if trial is None:
+            raise ArtifactError(f"{path}: scene {row['scene_id']} is not in the trials "
+                                "(frames older than trials.parquet? re-run render)")
+        items.append(SceneInput(
+            row, {role: tuple(int(c) for c in trial[f"{role}_color"]) for role in ROLES},
+            {role: tuple(float(c) for c in trial[f"{role}_position"]) for role in ROLES}))
+    return items
+
+
+def segment_frames(path: str, trials: Mapping[int, Mapping[str, Any]], job: SegmentJob, *,
+                   workers: int, desc: str) -> Iterator[list[tuple[SceneInput, list[ObjectCloud]]]]:
+    """(scene, clouds) of every frame of frames.parquet at `path`, in file order, a pass of
+    the worker pool at a time (so that only a pass's frames are in memory)."""
+    seen = set()
+    for batch in iter_batches(path, FRAMES_SCHEMA, batch_size=SCENES_PER_PASS):
+        items = scene_inputs(batch, trials, path)
+        seen.update(item.scene_id for item in items)
+        clouds = map_chunks(functools.partial(segment_chunk, job), items, workers=workers,
+                            desc=desc, chunk_size=SCENES_PER_CHUNK)
+        yield list(zip(items, clouds, strict=True))
+    unseen = sorted(set(trials) - seen)
+    if unseen:
+        raise ArtifactError(f"{path}: no frame of scene {unseen[0]} of the trials "
+                            "(frames older than trials.parquet? re-run render)")

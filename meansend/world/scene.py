@@ -1,0 +1,226 @@
+"""Scene sampling: two objects placed by the action's layout mixture, then settled.
+
+`sample_scene` draws everything from the scene's generator (objects, colours, layout,
+poses), builds the world in a freshly reset Simulator, lets it settle, and returns the
+settled initial state with the live body ids. A scene whose settling fails (an object fell
+off the table, or still moves after `settle_max_steps`) is drawn again from the same
+generator, so the outcome is deterministic; after `settle_attempts` the last attempt is
+returned with `settled=False`.
+Positions (3,) float64 metres and quaternions (x, y, z, w) in the robot frame.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from meansend.config.action import ActionConfig
+from meansend.world import palette
+from meansend.world.arm import Arm
+from meansend.world.objects import CATEGORIES, OBJECTS
+from meansend.world.robot import down
+from meansend.world.simulator import Simulator
+
+LAYOUTS = ("ontop", "inside", "beside", "behind")
+SETTLE_CHUNK = 12
+
+
+@dataclass
+class Scene:
+    """A scene's initial state, as trials.parquet stores it, plus the live body ids."""
+
+    placement: str
+    other_name: str
+    other_category: str
+    toy_name: str
+    other_color: tuple[int, int, int]
+    toy_color: tuple[int, int, int]
+    other_position: np.ndarray
+    other_orientation: np.ndarray
+    toy_position: np.ndarray
+    toy_orientation: np.ndarray
+    robot_joints: np.ndarray  # (J,) radians or metres, every movable joint, pybullet order
+    settled: bool
+    attempts: int
+    settle_steps: int
+    bodies: dict[str, int] = field(default_factory=dict)
+    arm: Arm | None = None
+
+
+def yaw_quat(yaw: float) -> np.ndarray:
+    return np.array([0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)])
+
+
+def footprint_radius(name: str) -> float:
+    """Radius (m) of the circle about the frame origin that holds the object's footprint."""
+    lo, hi = OBJECTS[name].bounds
+    return float(np.hypot(np.maximum(-lo[:2], hi[:2])[0], np.maximum(-lo[:2], hi[:2])[1]))
+
+
+def _polar(r: float, bearing: float) -> np.ndarray:
+    return np.array([r * math.cos(bearing), r * math.sin(bearing)])
+
+
+def _local_to_world(xy: np.ndarray, centre: np.ndarray, yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return centre + np.array([c * xy[0] - s * xy[1], s * xy[0] + c * xy[1]])
+
+
+def _draw_layout(rng: np.random.Generator, cfg: ActionConfig, partner: str) -> str:
+    w = cfg.placement
+    weights = np.array([w.ontop, w.inside, w.beside, w.behind], dtype=np.float64)
+    return LAYOUTS[int(rng.choice(4, p=weights / weights.sum()))]
+
+
+def _draw_names(rng: np.random.Generator, partner: str, layout: str) -> tuple[str, str]:
+    others = CATEGORIES[partner]
+    if layout == "inside":
+        others = tuple(n for n in others if OBJECTS[n].container)
+    other = others[int(rng.integers(len(others)))]
+    toys = tuple(n for n in CATEGORIES["toy"] if n != other)
+    return other, toys[int(rng.integers(len(toys)))]
+
+
+def _beside_xy(rng, sim_cfg, avoid_xy: np.ndarray, avoid_r: float, toy_r: float) -> np.ndarray:
+    """A toy position anywhere in the workspace, clear of the other object's footprint."""
+    bearing_max = math.radians(sim_cfg.max_bearing_deg)
+    xy = avoid_xy
+    for _ in range(32):
+        xy = _polar(rng.uniform(sim_cfg.min_radius, sim_cfg.workspace_radius - toy_r),
+                    rng.uniform(-bearing_max, bearing_max))
+        if np.linalg.norm(xy - avoid_xy) > avoid_r + toy_r + 0.02:
+            break
+    return xy
+
+
+def _place_base(rng, sim_cfg, layout: str, other: str, toy: str):
+    """Poses (xy, yaw, bottom z) of a base and its toy for the drawn layout."""
+    bearing_max = math.radians(sim_cfg.max_bearing_deg)
+    o_xy = _polar(rng.uniform(sim_cfg.min_radius, sim_cfg.max_radius),
+                  rng.uniform(-bearing_max, bearing_max))
+    o_yaw = rng.uniform(-math.pi, math.pi)
+    t_yaw = rng.uniform(-math.pi, math.pi)
+    spec = OBJECTS[other]
+    lo, hi = spec.bounds
+    if layout == "inside" and spec.container:
+        span = np.array(spec.opening * 2)[:2] if len(spec.opening) == 1 else np.array(spec.opening)
+        t_xy = _local_to_world(rng.uniform(-0.4, 0.4, 2) * span, o_xy, o_yaw)
+        t_z = spec.rim + sim_cfg.drop_height
+    elif layout in ("ontop", "inside"):
+        t_xy = _local_to_world(rng.uniform(-0.5, 0.5, 2) * (hi[:2] - lo[:2]) / 2
+                               + (lo[:2] + hi[:2]) / 2, o_xy, o_yaw)
+        t_z = hi[2] + sim_cfg.drop_height
+    elif layout == "behind":
+        bearing = math.atan2(o_xy[1], o_xy[0])
+        r = (np.linalg.norm(o_xy) + footprint_radius(other) + footprint_radius(toy)
+             + rng.uniform(0.0, 0.12))
+        t_xy = _polar(r, bearing + rng.uniform(-0.5, 0.5) * footprint_radius(other) / r)
+        t_z = sim_cfg.drop_height
+    else:
+        t_xy = _beside_xy(rng, sim_cfg, o_xy, footprint_radius(other), footprint_radius(toy))
+        t_z = sim_cfg.drop_height
+    return o_xy, o_yaw, sim_cfg.drop_height, t_xy, t_yaw, t_z
+
+
+def _place_obstacle(rng, sim_cfg, layout: str, other: str, toy: str):
+    """`behind`: the obstacle across the straight path from the robot to the toy."""
+    bearing_max = math.radians(sim_cfg.max_bearing_deg)
+    t_yaw = rng.uniform(-math.pi, math.pi)
+    if layout == "behind":
+        depth = footprint_radius(other) * 0.5
+        t_r = rng.uniform(sim_cfg.min_radius + 0.25, sim_cfg.max_radius)
+        bearing = rng.uniform(-bearing_max, bearing_max)
+        o_r = t_r - footprint_radius(toy) - depth - rng.uniform(0.04, 0.15)
+        o_xy = _polar(o_r, bearing + rng.uniform(-0.05, 0.05))
+        o_yaw = bearing + rng.uniform(-0.4, 0.4)
+        t_xy = _polar(t_r, bearing)
+    else:
+        o_xy = _polar(rng.uniform(sim_cfg.min_radius, sim_cfg.max_radius),
+                      rng.uniform(-bearing_max, bearing_max))
+        o_yaw = rng.uniform(-math.pi, math.pi)
+        t_xy = _beside_xy(rng, sim_cfg, o_xy, footprint_radius(other), footprint_radius(toy))
+    return o_xy, o_yaw, sim_cfg.drop_height, t_xy, t_yaw, sim_cfg.drop_height
+
+
+def _place_rake(rng, sim_cfg, cfg: ActionConfig, layout: str, other: str, toy: str):
+    """The rake's mount pose (xy, yaw, z) and the toy's: `behind` puts the head on the side
+    of the toy the action works from (`head_side`: far for pulling, near for pushing)."""
+    bearing_max = math.radians(sim_cfg.max_bearing_deg)
+    spec = OBJECTS[other]
+    t_yaw = rng.uniform(-math.pi, math.pi)
+    mount_z = cfg.hold_height - spec.bounds[0][2]
+    head = spec.head_x
+    if layout == "behind":
+        t_r = rng.uniform(sim_cfg.min_radius + head, sim_cfg.max_radius + 0.1)
+        bearing = rng.uniform(-bearing_max, bearing_max)
+        gap = footprint_radius(toy) + rng.uniform(0.02, 0.12)
+        head_r = t_r + gap if cfg.head_side == "far" else t_r - gap
+        lateral = rng.uniform(-0.6, 0.6) * (spec.bounds[1][1] - spec.bounds[0][1]) / 2
+        yaw = bearing
+        head_xy = _polar(head_r, bearing) + _polar(lateral, bearing + math.pi / 2) \
+            - _polar(0.0, 0.0)
+        m_xy = head_xy - _polar(head, yaw)
+        t_xy = _polar(t_r, bearing)
+    else:
+        m_xy = _polar(rng.uniform(sim_cfg.min_radius, sim_cfg.max_radius - head * 0.5),
+                      rng.uniform(-bearing_max, bearing_max))
+        yaw = math.atan2(m_xy[1], m_xy[0]) + rng.uniform(-0.2, 0.2)
+        centre = m_xy + _polar(head / 2, yaw)
+        t_xy = _beside_xy(rng, sim_cfg, centre, head / 2 + 0.1, footprint_radius(toy))
+    return m_xy, yaw, mount_z, t_xy, t_yaw, sim_cfg.drop_height
+
+
+def _settle(sim: Simulator, bodies: dict[str, int]) -> tuple[bool, int]:
+    """Step until both objects are still; False if one fell off the table or never stopped."""
+    cfg = sim.cfg
+    steps = 0
+    while steps < cfg.settle_max_steps:
+        sim.step(SETTLE_CHUNK)
+        steps += SETTLE_CHUNK
+        z = min(sim.pose(bodies["other"])[0][2], sim.pose(bodies["toy"])[0][2])
+        if z < -0.05:
+            return False, steps
+        if steps >= 2 * SETTLE_CHUNK and max(sim.speed(bodies["other"]),
+                                             sim.speed(bodies["toy"])) < cfg.settle_speed:
+            return True, steps
+    return False, steps
+
+
+def sample_scene(sim: Simulator, cfg: ActionConfig, rng: np.random.Generator) -> Scene:
+    """Draw, build and settle one scene in `sim` (reset first); see the module docstring."""
+    scene = None
+    for attempt in range(1, sim.cfg.settle_attempts + 1):
+        layout = _draw_layout(rng, cfg, cfg.partner)
+        other, toy = _draw_names(rng, cfg.partner, layout)
+        other_colour = list(palette.OTHER.values())[int(rng.integers(len(palette.OTHER)))]
+        toy_colour = list(palette.TOY.values())[int(rng.integers(len(palette.TOY)))]
+        if cfg.partner == "base":
+            placed = _place_base(rng, sim.cfg, layout, other, toy)
+        elif cfg.partner == "obstacle":
+            placed = _place_obstacle(rng, sim.cfg, layout, other, toy)
+        else:
+            placed = _place_rake(rng, sim.cfg, cfg, layout, other, toy)
+        o_xy, o_yaw, o_z, t_xy, t_yaw, t_z = placed
+        bodies = sim.reset()
+        arm = Arm.load(sim, gripper=cfg.partner != "rake")
+        bodies["robot"] = arm.body
+        if cfg.partner == "rake":
+            arm.reset_to(np.array([o_xy[0], o_xy[1], o_z]), down(o_yaw))
+            bodies["other"] = arm.attach_rake(other, other_colour)
+        else:
+            arm.reset_home()
+            bodies["other"] = sim.load_object(other, other_colour, (o_xy[0], o_xy[1], o_z),
+                                              yaw_quat(o_yaw))
+        bodies["toy"] = sim.load_object(toy, toy_colour, (t_xy[0], t_xy[1], t_z),
+                                        yaw_quat(t_yaw))
+        arm.hold()
+        settled, steps = _settle(sim, bodies)
+        o_pos, o_orn = sim.pose(bodies["other"])
+        t_pos, t_orn = sim.pose(bodies["toy"])
+        scene = Scene(layout, other, cfg.partner, toy, other_colour, toy_colour, o_pos, o_orn,
+                      t_pos, t_orn, arm.joint_positions(), settled, attempt, steps, bodies, arm)
+        if settled:
+            break
+    return scene

@@ -1,0 +1,144 @@
+"""`Simulator`: one pybullet DIRECT client, the table, the floor, the robot and the objects.
+
+One Simulator per worker (pybullet clients cannot be pickled), used as a context manager.
+Every scene starts from `reset()`, which rebuilds the world from nothing: pybullet's
+saveState/restoreState is not deterministic, a fresh world is. Generated URDFs are written
+once per Simulator into a private temporary folder.
+Frame: the robot frame (DESIGN section 1): base at the origin on the table top (z = 0),
+x forward, y left, z up; metres, seconds, kg.
+"""
+
+from __future__ import annotations
+
+import logging
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pybullet
+from pybullet_utils.bullet_client import BulletClient
+
+from meansend.config.simulate import SimulateConfig
+from meansend.world import palette
+from meansend.world.objects import OBJECTS
+from meansend.world.robot import RobotJoints, robot_urdf
+from meansend.world.urdf import object_urdf
+
+log = logging.getLogger(__name__)
+
+TABLE_HALF = (1.1, 1.95, 0.025)  # x from -0.3 to 1.9 m: the half disc of radius 1.8 m fits
+TABLE_CENTRE = (0.8, 0.0, -0.025)
+FLOOR_Z = -0.75
+
+
+class Simulator:
+    """A pybullet world in DIRECT mode.
+
+    visual: also load visual shapes (meshes, colours), which rendering needs and physics does
+    not; loading the xArm's visual meshes costs about 30 ms a scene.
+    """
+
+    def __init__(self, cfg: SimulateConfig, *, visual: bool = False) -> None:
+        self.cfg = cfg
+        self.visual = visual
+        self.client: BulletClient | None = None
+        self._dir: Path | None = None
+        self._urdfs: dict[tuple, str] = {}
+        self.time = 0.0
+        self.trace = None  # a meansend.world.trace.Trace to sample while stepping
+        self.trace_every = 8
+        self._steps = 0
+        self._com: dict[int, np.ndarray] = {}  # body -> centre of mass in its URDF frame
+
+    def __enter__(self) -> Simulator:
+        self.client = BulletClient(connection_mode=pybullet.DIRECT)
+        self._dir = Path(tempfile.mkdtemp(prefix="meansend-urdf-"))
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.client is not None:
+            self.client.disconnect()
+            self.client = None
+        if self._dir is not None:
+            shutil.rmtree(self._dir, ignore_errors=True)
+            self._dir = None
+
+    def reset(self) -> dict[str, int]:
+        """An empty world with the table (and the floor); returns their body ids."""
+        c = self.client
+        c.resetSimulation()
+        self._com.clear()
+        c.setPhysicsEngineParameter(fixedTimeStep=self.cfg.time_step,
+                                    deterministicOverlappingPairs=1,
+                                    numSolverIterations=self.cfg.solver_iterations,
+                                    enableConeFriction=0)
+        c.setGravity(0.0, 0.0, -9.81)
+        self.time = 0.0
+        table_col = c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=TABLE_HALF)
+        table_vis = (c.createVisualShape(pybullet.GEOM_BOX, halfExtents=TABLE_HALF,
+                                         rgbaColor=palette.rgba(palette.TABLE))
+                     if self.visual else -1)
+        table = c.createMultiBody(0.0, table_col, table_vis, basePosition=TABLE_CENTRE)
+        c.changeDynamics(table, -1, lateralFriction=self.cfg.table_friction)
+        floor_col = c.createCollisionShape(pybullet.GEOM_PLANE)
+        floor_vis = (c.createVisualShape(pybullet.GEOM_BOX, halfExtents=(4.0, 4.0, 0.001),
+                                         rgbaColor=palette.rgba(palette.FLOOR))
+                     if self.visual else -1)
+        floor = c.createMultiBody(0.0, floor_col, floor_vis, basePosition=(0.0, 0.0, FLOOR_Z))
+        return {"table": table, "floor": floor}
+
+    def _urdf(self, key: tuple, text_of) -> str:
+        if key not in self._urdfs:
+            path = self._dir / f"body-{len(self._urdfs)}.urdf"
+            path.write_text(text_of(), encoding="utf-8")
+            self._urdfs[key] = str(path)
+        return self._urdfs[key]
+
+    def load_robot(self, *, gripper: bool) -> tuple[int, RobotJoints]:
+        """The scaled xArm6 at the origin (fixed base), all joints at zero."""
+        path = self._urdf(("robot", gripper), lambda: robot_urdf(
+            self.cfg.robot_scale, gripper=gripper, visual=self.visual))
+        body = self.client.loadURDF(path, (0.0, 0.0, 0.0), useFixedBase=True)
+        return body, RobotJoints.of(self.client, body)
+
+    def load_object(self, name: str, colour: tuple[int, int, int],
+                    position, orientation) -> int:
+        """Object `name` of the catalogue at `position` (3,) m, `orientation` (x, y, z, w)."""
+        spec = OBJECTS[name]
+        rgba = palette.rgba(colour) if self.visual else None
+        path = self._urdf(("object", name, rgba), lambda: object_urdf(
+            name, spec.parts, mass=spec.mass, com=spec.com, inertia=spec.inertia,
+            friction=spec.friction, rolling_friction=spec.rolling_friction, rgba=rgba))
+        body = self.client.loadURDF(path, tuple(map(float, position)),
+                                    tuple(map(float, orientation)))
+        self._com[body] = spec.com
+        return body
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            self.client.stepSimulation()
+            self._steps += 1
+            self.time += self.cfg.time_step
+            if self.trace is not None and self._steps % self.trace_every == 0:
+                self.trace.capture(self, self.time - self.trace.t0)
+
+    def pose(self, body: int) -> tuple[np.ndarray, np.ndarray]:
+        """(3,) position in metres and (4,) quaternion (x, y, z, w) of a body's URDF frame
+        (for objects: the centre of the footprint on the bottom face, or a rake's mount)."""
+        pos, orn = self.client.getBasePositionAndOrientation(body)  # the centre of mass
+        com = self._com.get(body)
+        if com is None:
+            return np.array(pos), np.array(orn)
+        matrix = np.array(self.client.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        return np.array(pos) - matrix @ com, np.array(orn)
+
+    def speed(self, body: int) -> float:
+        """Largest of the linear speed (m/s) and 0.1 m times the angular speed of a body."""
+        lin, ang = self.client.getBaseVelocity(body)
+        return max(float(np.linalg.norm(lin)), 0.1 * float(np.linalg.norm(ang)))
+
+    def touching(self, a: int, b: int, link_a: int | None = None) -> bool:
+        if link_a is None:
+            return bool(self.client.getContactPoints(bodyA=a, bodyB=b))
+        return bool(self.client.getContactPoints(bodyA=a, bodyB=b, linkIndexA=link_a))

@@ -1,0 +1,63 @@
+"""Stage `render`: each scene's initial state seen by the simulated Kinect v1."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+from pathlib import Path
+
+import numpy as np
+
+from meansend.artifacts import TableWriter, read_table
+from meansend.config import load_params, section_hash_input
+from meansend.recording import open_recording, recording_path
+from meansend.recording.camera import clear_layer, log_camera, log_images
+from meansend.render import (
+    FRAMES_SCHEMA,
+    RenderJob,
+    camera_metadata,
+    frames_table,
+    render_frames,
+)
+from meansend.sensor import camera_from_config
+from meansend.simulate import TRIALS_SCHEMA
+from meansend.stage import run_stage, stage_parser
+
+log = logging.getLogger("render")
+
+
+def main(args: argparse.Namespace) -> None:
+    cfg = load_params(args.params)
+    cfg.action(args.action)
+    trials = read_table(args.trials, TRIALS_SCHEMA).to_pylist()
+    camera = camera_from_config(cfg.render.camera)
+    job = RenderJob(cfg.seed, args.action, cfg.simulate, cfg.render)
+    params = section_hash_input(cfg, "seed", "simulate", "render")
+    clear_layer(args.rerun)
+    missing = []
+    with TableWriter(args.out, FRAMES_SCHEMA, params=params, metadata=camera_metadata(camera)) as out:
+        for frames in render_frames(trials, job, workers=args.workers):
+            out.write(frames_table(frames))
+            missing.extend(np.isnan(f.depth).mean() for f in frames)
+            for frame in frames:
+                if frame.scene_id < cfg.rerun.samples:
+                    path = recording_path(args.rerun, frame.scene_id)
+                    with open_recording(args.action, frame.scene_id, path) as rec:
+                        log_camera(rec, camera)
+                        log_images(rec, frame.colour, frame.depth, frame.mask)
+    log.info("%s: read %d trials, wrote %d frames (%d x %d, median %.1f%% without depth) to %s",
+             args.action, len(trials), len(missing), camera.intrinsics.width,
+             camera.intrinsics.height, 100 * float(np.median(missing)) if missing else 0.0,
+             Path(args.out))
+
+
+def parser() -> argparse.ArgumentParser:
+    p = stage_parser(__doc__)
+    p.add_argument("--trials", required=True, help="data/simulate/<a>/trials.parquet")
+    p.add_argument("--out", required=True, help="data/render/<a>/frames.parquet")
+    p.add_argument("--rerun", required=True, help="reports/rerun/render/<a> (one .rrd per sample)")
+    return p
+
+
+if __name__ == "__main__":
+    run_stage(main, parser())

@@ -1,0 +1,71 @@
+"""Stage `segment`: colour segmentation of each frame, one point cloud per object (robot frame)."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+
+from meansend.artifacts import read_metadata, read_table, write_json, write_table
+from meansend.config import load_params, section_hash_input
+from meansend.recording import open_recording, recording_path
+from meansend.recording.camera import clear_layer, log_colour_segmentation, log_points
+from meansend.render import camera_from_metadata
+from meansend.segmentation import (
+    SegmentJob,
+    dropped_table,
+    known_colours,
+    points_table,
+    segment_frames,
+    segment_report,
+    segment_scene,
+    trial_inputs,
+)
+from meansend.simulate import TRIALS_SCHEMA
+from meansend.stage import run_stage, stage_parser
+
+log = logging.getLogger("segment")
+
+
+def main(args: argparse.Namespace) -> None:
+    cfg = load_params(args.params)
+    cfg.action(args.action)
+    trials = trial_inputs(read_table(args.trials, TRIALS_SCHEMA), args.trials)
+    job = SegmentJob(camera_from_metadata(read_metadata(args.frames), args.frames), cfg.segment,
+                     known_colours())
+    clear_layer(args.rerun)
+    scenes = []
+    for batch in segment_frames(args.frames, trials, job, workers=args.workers,
+                                desc=f"segment {args.action}"):
+        scenes.extend((item.scene_id, clouds) for item, clouds in batch)
+        for item, clouds in batch:
+            if item.scene_id < cfg.rerun.samples and all(c.reason is None for c in clouds):
+                with open_recording(args.action, item.scene_id,
+                                    recording_path(args.rerun, item.scene_id)) as rec:
+                    log_colour_segmentation(rec, segment_scene(job, item)[0])
+                    for cloud in clouds:
+                        log_points(rec, cloud.role, cloud.points)
+    params = section_hash_input(cfg, "seed", "segment")
+    write_table(args.out, points_table(scenes), params=params)
+    dropped = dropped_table(scenes)
+    write_table(args.dropped, dropped, params=params)
+    report = segment_report(scenes)
+    write_json(args.report, {"action": args.action, **report})
+    log.info("%s: read %d frames, kept %d scenes, dropped %d objects %s; IoU median %.3f, "
+             "5th percentile %.3f", args.action, len(scenes), report["kept_scenes"],
+             dropped.num_rows, report["dropped"], report["iou"]["all"]["median"],
+             report["iou"]["all"]["p5"])
+
+
+def parser() -> argparse.ArgumentParser:
+    p = stage_parser(__doc__)
+    p.add_argument("--trials", required=True, help="data/simulate/<a>/trials.parquet")
+    p.add_argument("--frames", required=True, help="data/render/<a>/frames.parquet")
+    p.add_argument("--out", required=True, help="data/segment/<a>/points.parquet")
+    p.add_argument("--dropped", required=True, help="data/segment/<a>/dropped.parquet")
+    p.add_argument("--report", required=True, help="reports/segment/<a>.json")
+    p.add_argument("--rerun", required=True, help="reports/rerun/segment/<a> (one .rrd per sample)")
+    return p
+
+
+if __name__ == "__main__":
+    run_stage(main, parser())

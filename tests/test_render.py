@@ -1,0 +1,96 @@
+"""The render library on hand-made trial rows: frames, ground truth, storage, determinism."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from meansend.artifacts import TableWriter, read_metadata, read_table
+from meansend.config.render import CameraConfig, RenderConfig
+from meansend.config.simulate import SimulateConfig
+from meansend.errors import ArtifactError
+from meansend.render import (
+    FRAMES_SCHEMA,
+    RenderJob,
+    camera_from_metadata,
+    camera_metadata,
+    decode_frame,
+    frames_table,
+    render_chunk,
+    render_frames,
+)
+from meansend.sensor import camera_from_config
+from meansend.world import palette
+
+SMALL = CameraConfig(width=160, height=120, focal_px=145.0)
+JOB = RenderJob(seed=3, action="pull", simulate=SimulateConfig(),
+                render=dataclasses.replace(RenderConfig(), camera=SMALL))
+
+
+def trial(scene_id: int, other: str, other_xyz, toy: str, toy_xyz) -> dict:
+    """A trial row as trials.parquet holds it (the columns `rebuild` reads)."""
+    return {"scene_id": scene_id, "other_name": other, "other_category": "base", "toy_name": toy,
+            "other_color": list(palette.OTHER["green"]), "toy_color": list(palette.TOY["red"]),
+            "other_position": list(other_xyz), "other_orientation": [0.0, 0.0, 0.0, 1.0],
+            "toy_position": list(toy_xyz), "toy_orientation": [0.0, 0.0, 0.0, 1.0],
+            "robot_joints": [0.0] * 8}
+
+
+TRIALS = [trial(0, "board", (0.7, 0.0, 0.0), "small cube", (0.7, 0.0, 0.02)),
+          trial(1, "plate", (0.6, -0.3, 0.0), "ball", (0.8, 0.3, 0.0)),
+          trial(2, "bowl", (0.9, 0.2, 0.0), "die", (0.6, 0.0, 0.0))]
+
+
+@pytest.fixture(scope="module")
+def frames():
+    return render_chunk(JOB, TRIALS)
+
+
+def test_frames_hold_depth_colour_and_the_true_mask(frames) -> None:
+    assert [f.scene_id for f in frames] == [0, 1, 2]
+    for frame in frames:
+        assert frame.depth.shape == (120, 160) and frame.depth.dtype == np.float32
+        assert frame.colour.shape == (120, 160, 3) and frame.colour.dtype == np.uint8
+        assert frame.mask.dtype == np.uint8 and set(np.unique(frame.mask)) == {0, 1, 2}
+        depth = frame.depth[np.isfinite(frame.depth)]
+        assert 0.8 <= depth.min() and depth.max() <= 4.0
+        # the objects are green and red: the ground truth and the colours agree
+        green = frame.colour[frame.mask == 1].astype(int)
+        red = frame.colour[frame.mask == 2].astype(int)
+        assert (green[:, 1] > green[:, 0]).mean() > 0.99 and (red[:, 0] > red[:, 1]).mean() > 0.99
+
+
+def test_frames_round_trip_through_parquet(frames, tmp_path) -> None:
+    camera = camera_from_config(SMALL)
+    path = tmp_path / "frames.parquet"
+    with TableWriter(path, FRAMES_SCHEMA, params={"render": 1}, metadata=camera_metadata(camera)) as w:
+        w.write(frames_table(frames[:2]))
+        w.write(frames_table(frames[2:]))
+    assert pq.ParquetFile(path).num_row_groups == 2
+    back = camera_from_metadata(read_metadata(path))
+    assert back.intrinsics == camera.intrinsics
+    rows = read_table(path, FRAMES_SCHEMA).to_pylist()
+    for row, frame in zip(rows, frames, strict=True):
+        again = decode_frame(row, back.intrinsics)
+        np.testing.assert_array_equal(again.depth, frame.depth)
+        np.testing.assert_array_equal(again.colour, frame.colour)
+        np.testing.assert_array_equal(again.mask, frame.mask)
+    with pytest.raises(ArtifactError, match="depth has"):
+        decode_frame({**rows[0], "depth": rows[0]["depth"][:-4]}, back.intrinsics)
+    with pytest.raises(ArtifactError, match="lacks"):
+        camera_from_metadata({}, str(path))
+
+
+def test_render_is_deterministic_across_workers_and_scene_order(frames, monkeypatch) -> None:
+    monkeypatch.setattr("meansend.render.SCENES_PER_CHUNK", 1)  # so that 2 workers share 3 scenes
+    one = [f for part in render_frames(TRIALS, JOB, workers=1) for f in part]
+    two = [f for part in render_frames(TRIALS, JOB, workers=2) for f in part]
+    alone = render_chunk(JOB, TRIALS[2:])  # scene 2 rendered without the scenes before it
+    table = frames_table(frames)
+    assert frames_table(one).equals(table) and frames_table(two).equals(table)
+    assert frames_table(alone).equals(table.slice(2))
+    other_seed = render_chunk(dataclasses.replace(JOB, seed=4), TRIALS[:1])
+    assert other_seed[0].depth.tobytes() != frames[0].depth.tobytes()

@@ -1,0 +1,116 @@
+"""The render and segment stage scripts end to end, on hand-made trials and a small camera."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+from meansend.artifacts import read_table
+from meansend.config.compose import compose_params
+from meansend.render import FRAMES_SCHEMA
+from meansend.segmentation import DROPPED_SCHEMA, OUT_OF_VIEW, POINTS_SCHEMA, TOO_FEW_POINTS
+from meansend.simulate import TRIALS_SCHEMA
+from meansend.stage import run_stage
+from meansend.world import palette
+
+ROOT = Path(__file__).resolve().parents[1]
+# A small camera, so fewer points per object: toys keep about 15 at 160 x 120.
+SMALL = ["render.camera.width=160", "render.camera.height=120", "render.camera.focal_px=145.0",
+         "segment.min_points=8"]
+
+
+def stage(name: str):
+    """The module of `stages/<name>.py` (stage scripts are not a package)."""
+    spec = importlib.util.spec_from_file_location(f"stage_{name}", ROOT / "stages" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def trial(scene_id: int, other: str, other_xyz, toy: str, toy_xyz) -> dict:
+    return {"scene_id": scene_id, "seed": 0, "action": "pull", "placement": "beside",
+            "other_name": other, "other_category": "base", "toy_name": toy, "toy_category": "toy",
+            "other_color": list(palette.OTHER["yellow"]), "toy_color": list(palette.TOY["magenta"]),
+            "other_position": list(other_xyz), "other_orientation": [0.0, 0.0, 0.0, 1.0],
+            "toy_position": list(toy_xyz), "toy_orientation": [0.0, 0.0, 0.0, 1.0],
+            "robot_joints": [0.0] * 8, "tool_position": [0.0, 0.0, 0.0],
+            "tool_orientation": [0.0, 0.0, 0.0, 1.0], "relation": "beside", "success": False,
+            "toy_displacement": [0.0, 0.0, 0.0], "toy_rise": 0.0,
+            "other_displacement": [0.0, 0.0, 0.0], "failure": "none", "settle_attempts": 1}
+
+
+@pytest.fixture(scope="module")
+def workspace(tmp_path_factory) -> Path:
+    tmp = tmp_path_factory.mktemp("stages")
+    (tmp / "params.yaml").write_text(compose_params(ROOT / "conf", ["profile=tiny", *SMALL],
+                                                    plugins_path=ROOT))
+    rows = [trial(0, "board", (0.7, 0.0, 0.0), "small cube", (0.7, 0.0, 0.02)),
+            trial(1, "plate", (0.6, -0.3, 0.0), "ball", (0.8, 0.3, 0.0)),
+            trial(2, "crate", (0.9, 0.2, 0.0), "die", (0.3, 1.8, 0.0)),  # the die out of view
+            trial(3, "bin", (0.8, 0.0, 0.0), "die", (0.8, 0.0, 0.011))]  # the die inside the bin
+    pq.write_table(pa.Table.from_pylist(rows, schema=TRIALS_SCHEMA), tmp / "trials.parquet")
+    return tmp
+
+
+def run(name: str, tmp: Path, workers: int, suffix: str = "") -> None:
+    module = stage(name)
+    common = ["--params", str(tmp / "params.yaml"), "--action", "pull", "--workers", str(workers),
+              "--trials", str(tmp / "trials.parquet")]
+    if name == "render":
+        extra = ["--out", str(tmp / f"frames{suffix}.parquet"), "--rerun", str(tmp / f"rerun-render{suffix}")]
+    else:
+        extra = ["--frames", str(tmp / "frames.parquet"), "--out", str(tmp / f"points{suffix}.parquet"),
+                 "--dropped", str(tmp / f"dropped{suffix}.parquet"),
+                 "--report", str(tmp / f"segment{suffix}.json"), "--rerun", str(tmp / f"rerun-segment{suffix}")]
+    run_stage(module.main, module.parser(), common + extra)
+
+
+def test_render_then_segment(workspace, monkeypatch) -> None:
+    tmp = workspace
+    run("render", tmp, workers=1)
+    frames = read_table(tmp / "frames.parquet", FRAMES_SCHEMA)
+    assert frames.column("scene_id").to_pylist() == [0, 1, 2, 3]
+    assert sorted(p.name for p in (tmp / "rerun-render").iterdir()) == ["scene-0.rrd"]  # tiny: 1
+
+    run("segment", tmp, workers=1)
+    points = read_table(tmp / "points.parquet", POINTS_SCHEMA)
+    dropped = read_table(tmp / "dropped.parquet", DROPPED_SCHEMA).to_pylist()
+    assert sorted(set(points.column("scene_id").to_pylist())) == [0, 1]
+    assert [(d["scene_id"], d["role"], d["reason"]) for d in dropped] == [
+        (2, "toy", OUT_OF_VIEW), (3, "toy", TOO_FEW_POINTS)]
+    report = json.loads((tmp / "segment.json").read_text())
+    assert report["action"] == "pull" and report["scenes"] == 4 and report["kept_scenes"] == 2
+    assert report["dropped"] == {OUT_OF_VIEW: 1, TOO_FEW_POINTS: 1}
+    assert report["iou"]["all"]["median"] > 0.95
+    rrd = tmp / "rerun-segment" / "scene-0.rrd"
+    verify = subprocess.run([str(Path(sys.executable).parent / "rerun"), "rrd", "verify", str(rrd),
+                             str(tmp / "rerun-render" / "scene-0.rrd")], capture_output=True, text=True)
+    assert verify.returncode == 0, verify.stderr
+
+    # byte-identical with two workers (one scene per task, so both workers take part)
+    monkeypatch.setattr("meansend.render.SCENES_PER_CHUNK", 1)
+    monkeypatch.setattr("meansend.segmentation.SCENES_PER_CHUNK", 1)
+    run("render", tmp, workers=2, suffix="-2")
+    run("segment", tmp, workers=2, suffix="-2")
+    for name in ("frames", "points", "dropped"):
+        assert (tmp / f"{name}.parquet").read_bytes() == (tmp / f"{name}-2.parquet").read_bytes()
+    assert (tmp / "segment.json").read_text() == (tmp / "segment-2.json").read_text()
+
+
+def test_segment_names_a_missing_frames_file(workspace, capsys) -> None:
+    module = stage("segment")
+    argv = ["--params", str(workspace / "params.yaml"), "--action", "pull", "--workers", "1",
+            "--trials", str(workspace / "trials.parquet"), "--frames", str(workspace / "nope.parquet"),
+            "--out", str(workspace / "p.parquet"), "--dropped", str(workspace / "d.parquet"),
+            "--report", str(workspace / "r.json"), "--rerun", str(workspace / "rr")]
+    with pytest.raises(SystemExit) as exit_info:
+        run_stage(module.main, module.parser(), argv)
+    assert exit_info.value.code == 2
+    assert "nope.parquet" in capsys.readouterr().err

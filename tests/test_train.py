@@ -1,0 +1,179 @@
+"""Learning curves, estimators from config, final models, predictions and the Rerun layer."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from meansend.artifacts import read_table, write_table, write_text
+from meansend.config.compose import compose_params
+from meansend.errors import ConfigError
+from meansend.learning.balance import SPLIT_SCHEMA, Balanced, balance
+from meansend.learning.curves import (
+    CURVE_COLUMNS,
+    CurveData,
+    learning_curves,
+    plan_fits,
+    stratified_subset,
+    training_sizes,
+)
+from meansend.learning.estimators import build_estimator
+from meansend.learning.models import PREDICTIONS_SCHEMA
+from meansend.learning.spaces import SPACES, features_from_table, space_dimension
+from meansend.learning.synthetic import synthetic_features
+
+ROOT = Path(__file__).resolve().parents[1]
+FOREST = {"_target_": "sklearn.ensemble.RandomForestClassifier", "n_estimators": 5}
+
+
+def load_stage(name: str):
+    spec = importlib.util.spec_from_file_location(f"stage_{name}", ROOT / "stages" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def tiny_params(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("params") / "params.yaml"
+    write_text(path, compose_params(ROOT / "conf", ["profile=tiny"], plugins_path=ROOT))
+    return path
+
+
+def curve_data(n: int = 120, action: str = "lift") -> CurveData:
+    features = features_from_table(synthetic_features(action, n))
+    split = balance(features.scene_id, features.success, features.cog_distance, action=action,
+                    seed=0, test_fraction=0.25)
+    rows = features.rows_of(split.scene_id, "split")
+    pool, test = rows[split.split == "train"], rows[split.split == "test"]
+    return CurveData({s: features.matrix(s, pool) for s in SPACES},
+                     {s: features.matrix(s, test) for s in SPACES},
+                     features.success[pool], features.success[test])
+
+
+def test_training_sizes_are_log_spaced_and_capped_by_the_pool():
+    assert training_sizes(5000, 10, 3000, 6) == [10, 31, 98, 306, 959, 3000]
+    assert training_sizes(100, 10, 3000, 3) == [10, 32, 100]
+    assert training_sizes(7, 10, 3000, 5) == [7]
+    assert training_sizes(1, 10, 3000, 5) == []
+    assert training_sizes(12, 10, 3000, 8) == [10, 11, 12]  # rounding merges repeats
+
+
+def test_stratified_subsets_hold_both_outcomes_in_proportion():
+    label = np.array([True] * 30 + [False] * 30)
+    for seed in range(20):
+        rows = stratified_subset(label, 10, np.random.default_rng(seed))
+        assert len(rows) == len(set(rows.tolist())) == 10
+        assert label[rows].sum() == 5
+    assert label[stratified_subset(label, 2, np.random.default_rng(0))].sum() == 1
+
+
+def test_every_space_trains_on_the_same_scenes_at_a_size_and_repeat():
+    label = np.array([True, False] * 40)
+    fits = plan_fits(label, list(SPACES), action="push", seed=0, min_size=10, max_size=3000,
+                     sizes=3, repeats=2)
+    assert len(fits) == 3 * 2 * len(SPACES)
+    for i in range(0, len(fits), len(SPACES)):
+        group = fits[i:i + len(SPACES)]
+        assert [f.space for f in group] == list(SPACES)
+        assert all(np.array_equal(f.rows, group[0].rows) for f in group)
+        assert len({f.random_state for f in group}) == 1
+    again = plan_fits(label, list(SPACES), action="push", seed=0, min_size=10, max_size=3000,
+                      sizes=3, repeats=2)
+    assert all(np.array_equal(a.rows, b.rows) for a, b in zip(fits, again, strict=True))
+    repeats = [f.rows for f in fits if f.space == "pca" and f.n_train == 10]
+    assert not np.array_equal(repeats[0], repeats[1])
+
+
+def test_learning_curves_do_not_depend_on_the_number_of_workers():
+    data = curve_data()
+    fits = plan_fits(data.pool_label, ["pca", "2d"], action="lift", seed=0, min_size=10,
+                     max_size=3000, sizes=2, repeats=2)
+    one = learning_curves(data, fits, FOREST, workers=1)
+    two = learning_curves(data, fits, FOREST, workers=2)
+    assert one == two
+    assert [tuple(r) for r in one] == [CURVE_COLUMNS] * len(one)
+    assert all(0 <= r["accuracy"] <= 1 and 0 <= r["brier"] <= 1 for r in one)
+
+
+def test_the_estimator_comes_from_config_with_its_random_state():
+    forest = build_estimator(FOREST, 7)
+    assert forest.random_state == 7 and forest.n_estimators == 5
+    pipeline = build_estimator({"_target_": "sklearn.pipeline.make_pipeline", "_args_": [
+        {"_target_": "sklearn.preprocessing.StandardScaler"},
+        {"_target_": "sklearn.linear_model.LogisticRegression"}]}, 3)
+    assert pipeline.get_params()["logisticregression__random_state"] == 3
+    knn = build_estimator({"_target_": "sklearn.neighbors.KNeighborsClassifier"}, 3)
+    assert "random_state" not in knn.get_params()
+
+
+@pytest.mark.parametrize("config, message", [
+    ({"_target_": "sklearn.ensemble.NoSuchForest"}, "train.estimator: cannot build"),
+    ({"_target_": "sklearn.ensemble.RandomForestClassifier", "trees": 3}, "trees"),
+    ({"_target_": "sklearn.linear_model.LinearRegression"}, "is not a classifier"),
+    ({"_target_": "sklearn.svm.SVC"}, "gives no probabilities"),
+])
+def test_a_bad_estimator_is_a_config_error_naming_the_key(config, message):
+    with pytest.raises(ConfigError, match=message):
+        build_estimator(config, 0)
+
+
+def run_train(tmp_path: Path, params: Path, split: Balanced, features_path: Path):
+    split_path = tmp_path / "split.parquet"
+    write_table(split_path, split.table(), params={})
+    out = {"curve": tmp_path / "curve.csv", "models": tmp_path / "models",
+           "predictions": tmp_path / "predictions.parquet", "rerun": tmp_path / "rerun"}
+    stage = load_stage("train")
+    stage.run_stage(stage.main, stage.parser(), [
+        "--params", str(params), "--action", "lift", "--features", str(features_path),
+        "--split", str(split_path), "--workers", "1",
+        *[a for k, v in out.items() for a in (f"--{k}", str(v))]])
+    return out
+
+
+def test_train_stage_writes_curves_models_predictions_and_recordings(tmp_path, tiny_params):
+    table = synthetic_features("lift", 60)
+    features_path = tmp_path / "features.parquet"
+    write_table(features_path, table, params={})
+    features = features_from_table(table)
+    split = balance(features.scene_id, features.success, features.cog_distance, action="lift",
+                    seed=0, test_fraction=0.25)
+    out = run_train(tmp_path, tiny_params, split, features_path)
+    header, *lines = out["curve"].read_text().splitlines()
+    assert tuple(header.split(",")) == CURVE_COLUMNS and lines
+    manifest = json.loads((out["models"] / "manifest.json").read_text())
+    assert set(manifest) == set(SPACES)
+    assert all(m["fitted"] and (out["models"] / m["file"]).is_file() for m in manifest.values())
+    assert manifest["3d"]["n_features"] == space_dimension("3d") == 1018
+    predictions = read_table(out["predictions"], PREDICTIONS_SCHEMA)
+    n_test = int((split.split == "test").sum())
+    assert len(predictions) == n_test * len(SPACES)
+    probability = np.array(predictions.column("probability").to_pylist())
+    assert np.all((probability >= 0) & (probability <= 1))
+    test_ids = set(split.scene_id[split.split == "test"].tolist())
+    assert set(predictions.column("scene_id").to_pylist()) == test_ids
+    recording = out["rerun"] / "scene-0.rrd"
+    assert recording.is_file()
+    rerun = shutil.which("rerun", path=str(ROOT / ".venv" / "bin")) or shutil.which("rerun")
+    if rerun:
+        subprocess.run([rerun, "rrd", "verify", str(recording)], check=True, capture_output=True)
+
+
+def test_train_stage_handles_an_empty_split(tmp_path, tiny_params):
+    table = synthetic_features("lift", 20)
+    features_path = tmp_path / "features.parquet"
+    write_table(features_path, table, params={})
+    empty = Balanced(np.zeros(0, np.int64), np.zeros(0, str), {})
+    out = run_train(tmp_path, tiny_params, empty, features_path)
+    assert out["curve"].read_text().splitlines() == [",".join(CURVE_COLUMNS)]
+    manifest = json.loads((out["models"] / "manifest.json").read_text())
+    assert not any(m["fitted"] for m in manifest.values())
+    assert len(read_table(out["predictions"], PREDICTIONS_SCHEMA)) == 0
+    assert (out["rerun"] / "scene-0.rrd").is_file()
+    assert read_table(tmp_path / "split.parquet", SPLIT_SCHEMA).num_rows == 0
