@@ -46,6 +46,7 @@ stages:
         - ${paths.simulate}/${key}/trials.parquet
       params:
         - seed
+        - simulate
         - render
         - rerun
       outs:
@@ -67,10 +68,12 @@ stages:
       deps:
         - stages/segment.py
         - meansend/segmentation.py
+        - meansend/render.py
+        - meansend/sensor
+        - meansend/world/palette.py
         - ${paths.simulate}/${key}/trials.parquet
         - ${paths.render}/${key}/frames.parquet
       params:
-        - seed
         - segment
         - rerun
       outs:
@@ -139,6 +142,7 @@ stages:
       deps:
         - stages/train.py
         - meansend/learning
+        - meansend/recording/predictions.py
         - ${paths.featurize}/${key}/features.parquet
         - ${paths.balance}/${key}/split.parquet
       params:
@@ -167,10 +171,13 @@ stages:
     params:
       - evaluate
       - train.spaces
-    outs:
-      - ${paths.figures}/learning_curves.png:
-          cache: false
+    plots:
       - ${paths.reports}/evaluate/curves.csv:
+          cache: false
+          x: n_train
+          y: accuracy
+          template: meansend/learning/learning_curves.vega.json
+      - ${paths.figures}/learning_curves.png:
           cache: false
     metrics:
       - ${paths.reports}/evaluate/metrics.json:
@@ -193,9 +200,10 @@ stages:
       - correlate
       - train.spaces
     outs:
-      - ${paths.figures}/relations.png:
-          cache: false
       - ${paths.reports}/correlate/phi.csv:
+          cache: false
+    plots:
+      - ${paths.figures}/relations.png:
           cache: false
     metrics:
       - ${paths.reports}/correlate/phi.json:

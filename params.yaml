@@ -22,8 +22,11 @@ actions:
       inside: 0.15
       beside: 0.5
       behind: 0.0
+    wait_steps: 60
     drag_distance: 0.25
     success_distance: 0.15
+    margin: 0.045
+    tool_height: 0.006
   push:
     program: push
     partner: base
@@ -32,8 +35,11 @@ actions:
       inside: 0.15
       beside: 0.5
       behind: 0.0
+    wait_steps: 60
     push_distance: 0.25
     success_distance: 0.15
+    margin: 0.045
+    tool_height: 0.006
   lift:
     program: lift
     partner: base
@@ -42,6 +48,11 @@ actions:
       inside: 0.35
       beside: 0.35
       behind: 0.0
+    wait_steps: 60
+    grip_depth: 0.03
+    min_tool_height: 0.008
+    rim_inset: 0.006
+    rim_gap: 0.05
     lift_height: 0.2
     success_rise: 0.1
   pour:
@@ -52,6 +63,11 @@ actions:
       inside: 0.35
       beside: 0.35
       behind: 0.0
+    wait_steps: 180
+    grip_depth: 0.03
+    min_tool_height: 0.008
+    rim_inset: 0.006
+    rim_gap: 0.05
     lift_height: 0.15
     tilt_deg: 120.0
     success_distance: 0.1
@@ -63,6 +79,9 @@ actions:
       inside: 0.3
       beside: 0.4
       behind: 0.0
+    wait_steps: 60
+    grip_depth: 0.04
+    min_tool_height: 0.008
     lift_height: 0.2
     success_rise: 0.1
   put:
@@ -73,7 +92,11 @@ actions:
       inside: 0.2
       beside: 0.6
       behind: 0.0
+    wait_steps: 60
+    grip_depth: 0.04
+    min_tool_height: 0.008
     carry_height: 0.25
+    release_height: 0.03
   unobstruct:
     program: unobstruct
     partner: obstacle
@@ -82,8 +105,11 @@ actions:
       inside: 0.0
       beside: 0.5
       behind: 0.5
+    wait_steps: 60
     push_distance: 0.3
     max_toy_motion: 0.05
+    margin: 0.03
+    tool_height: 0.04
   rake-pull:
     program: rake-pull
     partner: rake
@@ -92,6 +118,10 @@ actions:
       inside: 0.0
       beside: 0.5
       behind: 0.5
+    wait_steps: 60
+    hold_height: 0.12
+    head_side: far
+    tine_clearance: 0.005
     drag_distance: 0.4
     success_distance: 0.1
   rake-push:
@@ -102,13 +132,30 @@ actions:
       inside: 0.0
       beside: 0.5
       behind: 0.5
+    wait_steps: 60
+    hold_height: 0.12
+    head_side: near
+    tine_clearance: 0.005
     push_distance: 0.3
     success_distance: 0.1
 simulate:
   trials: 300
   time_step: 0.004166666666666667
+  solver_iterations: 20
   robot_scale: 1.7
+  table_friction: 0.5
   settle_max_steps: 480
+  settle_speed: 0.005
+  settle_attempts: 4
+  min_radius: 0.45
+  max_radius: 1.15
+  max_bearing_deg: 75.0
+  workspace_radius: 1.8
+  beside_max_radius: 1.4
+  drop_height: 0.01
+  arm_speed: 1.2
+  descend_speed: 0.6
+  action_max_seconds: 6.0
 render:
   camera:
     position:
@@ -119,13 +166,57 @@ render:
     - 0.7
     - 0.0
     - 0.0
+    up:
+    - 0.0
+    - 0.0
+    - 1.0
     width: 640
     height: 480
     focal_px: 580.0
     near: 0.8
     far: 4.0
+    clip_near: 0.05
+    clip_far: 20.0
+  noise:
+    axial:
+      enabled: true
+      base: 0.0012
+      quadratic: 0.0019
+      offset: 0.4
+      angular: 0.0001
+      min_angle_deg: 60.0
+    lateral:
+      enabled: true
+      base_px: 0.8
+      angular: 0.035
+      max_px: 3.0
+    quantisation:
+      enabled: true
+      baseline: 0.075
+      subpixel: 0.125
+    shadow:
+      enabled: true
+    grazing:
+      enabled: true
+      max_angle_deg: 78.0
+    colour:
+      enabled: true
+      std: 2.0
+  light:
+    direction:
+    - 1.0
+    - 0.5
+    - 2.0
+    ambient: 0.6
+    diffuse: 0.4
+    specular: 0.0
+    shadow: false
 segment:
-  min_points: 50
+  min_points: 10
+  max_chroma_distance: 0.06
+  min_brightness: 60
+  rim_filter: true
+  rim_tolerance: 0.02
 featurize:
   d0: 0.01
   dmax: 2.0
@@ -133,8 +224,10 @@ featurize:
   bins_2d: 15
   bins_3d: 10
   smooth_sigma: 1.0
+  method: fast
 balance:
   test_fraction: 0.25
+  caliper: 0.0
 train:
   spaces:
   - pca
@@ -143,12 +236,13 @@ train:
   - 3d
   min_size: 10
   max_size: 3000
-  sizes: 8
+  sizes: 6
   repeats: 5
   estimator:
     _target_: sklearn.ensemble.RandomForestClassifier
-    n_estimators: 100
+    n_estimators: 50
 evaluate:
   ci: 0.95
 correlate:
-  space: 2d
+  space: 1d
+  threshold: 0.5

@@ -33,7 +33,8 @@ def handmade_trials(n: int) -> list[dict]:
         other, toy = OBJECTS[i % len(OBJECTS)]
         xy = rng.uniform([0.5, -0.5], [1.1, 0.5], size=(2, 2))
         rows.append({"scene_id": i, "other_name": other, "other_category": "base", "toy_name": toy,
-                     "other_color": list(palette.OTHER["blue"]), "toy_color": list(palette.TOY["red"]),
+                     "other_color": list(palette.OTHER["blue"]),
+                     "toy_color": list(palette.TOY["red"]),
                      "other_position": [*xy[0], 0.0], "other_orientation": [0.0, 0.0, 0.0, 1.0],
                      "toy_position": [*xy[1], 0.0], "toy_orientation": [0.0, 0.0, 0.0, 1.0],
                      "robot_joints": [0.0] * 8})

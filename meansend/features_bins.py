@@ -2,12 +2,12 @@
 
 Every histogram axis is uniform over a range of a transformed value: the signed log distance
 s(d) = sign(d) ln(1 + |d| / d0) (saturating at smax = s(dmax)) or an angle in [-pi, pi].
-A value v falls in bin floor((v - lo) * n / (hi - lo)), clipped to [0, n - 1]: a value on an
-edge belongs to the bin above it, out-of-range values go to the edge bins. Because s is
-monotone, the same bins are half-open intervals of the distance d itself, between the
-`edges` below; the fast method bins distances against those, the exact method applies the
-formula to s(d). Both give the same bin to every pair but those within a rounding error
-(about 1e-16 relative) of an edge.
+The inner edges are lo + k (hi - lo) / n, k = 1 .. n - 1; a value falls in the bin whose
+interval holds it, a value on an edge in the bin above it, out-of-range values in the edge
+bins. Because s is monotone, the same bins are half-open intervals of the distance d itself,
+between the `edges_metres`: the fast method compares distances with those, the exact method
+bins s(d). Both give every pair the same bin, but for a pair within a rounding error (about
+1e-16 relative) of an edge.
 """
 
 from __future__ import annotations
@@ -37,9 +37,12 @@ class Axis:
         return self.n / (self.hi - self.lo)
 
     def bin(self, v: np.ndarray) -> np.ndarray:
-        """Bin indices (int64, same shape as `v`) by the defining formula."""
-        k = np.floor((v - self.lo) * self.scale)
-        return np.clip(k, 0, self.n - 1).astype(np.int64)
+        """Bin indices (int64, same shape as `v`): the number of inner edges <= v.
+
+        Comparing with the edges, rather than flooring (v - lo) * scale, keeps the sign of
+        a value too small to change v - lo: s(-1e-18 m) lands below the edge at 0.
+        """
+        return np.searchsorted(self.inner_edges(), v, side="right").astype(np.int64)
 
     def inner_edges(self) -> np.ndarray:
         """The n - 1 inner edges in the transformed value, (n-1,) float64, ascending."""
@@ -101,41 +104,3 @@ class HistogramLayout:
         """The inner edges of an s axis as distances, (n-1,) float64, metres, ascending."""
         s = axis.inner_edges()
         return np.sign(s) * self.d0 * np.expm1(np.abs(s))
-
-
-@dataclass(frozen=True)
-class EdgeTable:
-    """A lookup table that bins a distance d against ascending `edges` in O(1), exactly.
-
-    Cell c = floor((d - lo) * inv_width) (clipped) holds at most one edge: `edge[c]` (or +inf)
-    and `below[c]`, the number of edges in cells before c; the bin of d is
-    below[c] + (d >= edge[c]), the number of edges <= d. Exact because the cell of a value is
-    computed by the same monotone float expression for edges and distances.
-    """
-
-    lo: float
-    inv_width: float
-    below: np.ndarray
-    edge: np.ndarray
-
-    @classmethod
-    def build(cls, edges: np.ndarray, lo: float, hi: float) -> EdgeTable:
-        """Table over [lo, hi] (metres) for `edges` inside it, (k,) float64 ascending."""
-        gaps = np.diff(np.concatenate([[lo], edges, [hi]]))
-        cells = int(math.ceil((hi - lo) / (0.5 * gaps.min())))
-        while True:
-            inv_width = cells / (hi - lo)
-            cell = np.clip(np.floor((edges - lo) * inv_width).astype(np.int64), 0, cells - 1)
-            if np.all(np.diff(cell) > 0):
-                break
-            cells *= 2
-        below = np.searchsorted(cell, np.arange(cells), side="left").astype(np.int64)
-        edge = np.full(cells, np.inf)
-        edge[cell] = edges
-        return cls(lo, inv_width, below, edge)
-
-    def bin(self, d: np.ndarray) -> np.ndarray:
-        """Bin indices (int64) of distances `d` (metres), as the kernel computes them."""
-        c = np.clip(np.floor((d - self.lo) * self.inv_width), 0, self.below.size - 1)
-        c = c.astype(np.int64)
-        return self.below[c] + (d >= self.edge[c])

@@ -5,14 +5,15 @@ cross(e_k, d) >= 0 and cross(e_k+1, d) < 0, e_k the unit vector at the edge angl
 cross(e, d) = P_e(b) - P_e(a) with the projection P_e(p) = e_u p_v - e_v p_u, so a sector's
 count is the number of pairs with P_k(a) <= P_k(b) and P_k+1(a) > P_k+1(b): a sweep over the
 points in P_k order with a Fenwick tree over the P_k+1 ranks of a. The first and last sector
-follow atan2's convention on the negative u axis (angle +pi, the last bin), and coincident
-pairs (d = 0, atan2 = 0) are counted apart.
+follow atan2's convention on the negative u axis (angle +pi, the last bin); (nearly)
+coincident pairs are recounted apart.
 """
 
 from __future__ import annotations
 
 import numba
 import numpy as np
+from scipy.spatial import cKDTree
 
 from meansend.features_bins import Axis
 
@@ -34,66 +35,88 @@ def sector_counts(au: np.ndarray, av: np.ndarray, bu: np.ndarray, bv: np.ndarray
     pb = cos[:, None] * bv[None, :] - sin[:, None] * bu[None, :]
     order_a = np.argsort(pa, axis=1)
     order_b = np.argsort(pb, axis=1)
-    sorted_a = np.take_along_axis(pa, order_a, axis=1)
-    rank_a = np.empty_like(order_a)
-    np.put_along_axis(rank_a, order_a, np.arange(len(au))[None, :], axis=1)
-    counts = _sweep_all(pa, pb, order_a, order_b, rank_a, sorted_a)
-    zero = _coincident_pairs(np.stack([au, av], 1), np.stack([bu, bv], 1))
-    counts[n - 1] -= zero
-    counts[int(axis.bin(np.zeros(1))[0])] += zero
+    counts = _sweep_all(np.take_along_axis(pa, order_a, axis=1),
+                        np.take_along_axis(pb, order_b, axis=1), order_a, order_b)
+    _correct_near_pairs(counts, au, av, bu, bv, pa, pb, axis)
     return counts
 
 
-def _coincident_pairs(a: np.ndarray, b: np.ndarray) -> int:
-    """The number of pairs with a_i == b_j (rows of (N, 2) and (M, 2) float64)."""
-    _, inverse = np.unique(np.concatenate([a, b]), axis=0, return_inverse=True)
-    inverse = inverse.ravel()
-    size = int(inverse.max()) + 1
-    in_a = np.bincount(inverse[:len(a)], minlength=size)
-    in_b = np.bincount(inverse[len(a):], minlength=size)
-    return int(in_a @ in_b)
+def _correct_near_pairs(counts: np.ndarray, au: np.ndarray, av: np.ndarray, bu: np.ndarray,
+                        bv: np.ndarray, pa: np.ndarray, pb: np.ndarray, axis: Axis) -> None:
+    """Recount, by atan2, the pairs too close for their projections' signs to be trusted.
+
+    P_e(b) - P_e(a) carries a rounding error of about 1e-16 of the coordinates; for a pair
+    much farther apart than that the error can only move it across the edge it lies on, but
+    a (nearly) coincident pair could fall in several sectors or none (d = 0 in all those
+    whose conditions hold with equality). Such pairs are found with a k-d tree, the sweep's
+    verdicts on them taken back and their bins computed from d itself.
+    """
+    scale = max(1.0, float(np.abs(np.concatenate([au, av, bu, bv])).max()))
+    tree = cKDTree(np.stack([au, av], 1))
+    queries = np.stack([bu, bv], 1)
+    radius = 1e-9 * scale
+    rows = np.flatnonzero(tree.query_ball_point(queries, r=radius, return_length=True))
+    if not len(rows):
+        return
+    near = tree.query_ball_point(queries[rows], r=radius)
+    j = np.repeat(rows, [len(n) for n in near])
+    i = np.concatenate([np.asarray(n, dtype=np.int64) for n in near])
+    p_a, p_b = pa[:, i], pb[:, j]
+    lower = p_b[:-1] >= p_a[:-1]
+    lower[0] = p_b[0] > p_a[0]
+    upper = p_b[1:] < p_a[1:]
+    upper[-1] = p_b[-1] <= p_a[-1]
+    counts -= (lower & upper).sum(axis=1)
+    np.add.at(counts, axis.bin(np.arctan2(bv[j] - av[i], bu[j] - au[i])), 1)
 
 
 @numba.njit(parallel=True, cache=True)
-def _sweep_all(pa, pb, order_a, order_b, rank_a, sorted_a):
-    n = pa.shape[0] - 1
+def _sweep_all(sorted_a, sorted_b, order_a, order_b):
+    """Sector counts from each edge's projections of a and b, sorted, with their orders."""
+    n = sorted_a.shape[0] - 1
     out = np.zeros(n, np.int64)
     for k in numba.prange(n):
         # sector 0 starts at -pi exclusive, the last ends at +pi inclusive (atan2's +pi)
-        out[k] = _wedge(pa[k], pb[k], order_a[k], order_b[k], rank_a[k + 1], sorted_a[k + 1],
-                        pb[k + 1], k == 0, k == n - 1)
+        out[k] = _wedge(sorted_a[k], sorted_b[k], order_a[k], order_b[k], sorted_a[k + 1],
+                        sorted_b[k + 1], order_a[k + 1], order_b[k + 1], k == 0, k == n - 1)
     return out
 
 
 @numba.njit(cache=True)
-def _wedge(pa, pb, order_a, order_b, rank_q, sorted_q, qb, lower_strict, upper_closed):
-    """#pairs with pb >= pa (> if lower_strict) and qb < qa (<= if upper_closed)."""
+def _wedge(pa, pb, pa_order, pb_order, qa, qb, qa_order, qb_order, lower_strict, upper_closed):
+    """#pairs with pb >= pa (> if lower_strict) and qb < qa (<= if upper_closed).
+
+    pa, pb, qa, qb: the two projections of a and b, each sorted ascending; *_order: the
+    argsorts that sorted them.
+    """
     n = pa.size
+    m = pb.size
+    # q rank of every a, and for every b the number of a with qa <= qb (< qb if upper_closed)
+    q_rank = np.empty(n, np.int64)
+    for r in range(n):
+        q_rank[qa_order[r]] = r
+    q_below = np.empty(m, np.int64)
+    r = 0
+    for t in range(m):
+        while r < n and (qa[r] < qb[t] or (not upper_closed and qa[r] == qb[t])):
+            r += 1
+        q_below[qb_order[t]] = r
     tree = np.zeros(n + 1, np.int64)
-    inserted = 0
     total = 0
     ia = 0
-    for jb in range(pb.size):
-        j = order_b[jb]
-        p = pb[j]
-        while ia < n:
-            value = pa[order_a[ia]]
-            if value > p or (lower_strict and value == p):
-                break
-            r = rank_q[order_a[ia]] + 1
+    for jb in range(m):
+        p = pb[jb]
+        while ia < n and (pa[ia] < p or (not lower_strict and pa[ia] == p)):
+            r = q_rank[pa_order[ia]] + 1
             while r <= n:
                 tree[r] += 1
                 r += r & -r
-            inserted += 1
             ia += 1
-        # a's already inserted with qa <= qb (< qb if upper_closed) do not count
-        if upper_closed:
-            r = np.searchsorted(sorted_q, qb[j], side="left")
-        else:
-            r = np.searchsorted(sorted_q, qb[j], side="right")
+        # of the ia a's inserted, those with qa <= qb (< qb if upper_closed) do not count
+        r = q_below[pb_order[jb]]
         below = 0
         while r > 0:
             below += tree[r]
             r -= r & -r
-        total += inserted - below
+        total += ia - below
     return total

@@ -49,12 +49,9 @@ def centre(name: str, pose: Pose) -> np.ndarray:
     return pose.to_world((lo + hi) / 2)
 
 
-def corners(name: str, pose: Pose) -> np.ndarray:
-    """(8, 3) metres: the corners of an object's bounds, in the robot frame."""
-    lo, hi = OBJECTS[name].bounds
-    local = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                      for z in (lo[2], hi[2])])
-    return pose.to_world(local)
+def outline(name: str, pose: Pose) -> np.ndarray:
+    """(K, 3) metres: points on an object's outline (`ObjectSpec.footprint`), robot frame."""
+    return pose.to_world(OBJECTS[name].footprint)
 
 
 def classify(other: str, other_pose: Pose, toy: str, toy_pose: Pose, touching: bool) -> str:
@@ -69,13 +66,13 @@ def classify(other: str, other_pose: Pose, toy: str, toy_pose: Pose, touching: b
             within = abs(local[0]) < spec.opening[0] and abs(local[1]) < spec.opening[1]
         if within and local[2] < spec.rim:
             return "inside"
-    top = corners(other, other_pose)[:, 2].max()
+    top = outline(other, other_pose)[:, 2].max()
     if touching and toy_centre[2] > top:
         return "ontop"
     other_centre = centre(other, other_pose)
     if math.hypot(*toy_centre[:2]) > math.hypot(*other_centre[:2]):
         ref = math.atan2(other_centre[1], other_centre[0])
-        spread = [_wrap(math.atan2(c[1], c[0]) - ref) for c in corners(other, other_pose)]
+        spread = [_wrap(math.atan2(c[1], c[0]) - ref) for c in outline(other, other_pose)]
         if min(spread) <= _wrap(math.atan2(toy_centre[1], toy_centre[0]) - ref) <= max(spread):
             return "behind"
     return "beside"

@@ -20,7 +20,7 @@ import pyarrow as pa
 from meansend.config.render import RenderConfig
 from meansend.config.simulate import SimulateConfig
 from meansend.errors import ArtifactError
-from meansend.parallel import chunked, map_chunks
+from meansend.parallel import imap_chunks
 from meansend.seeding import scene_rng
 from meansend.sensor.camera import Camera, CameraPose, Intrinsics, camera_from_config
 from meansend.sensor.kinect import read_out, render_view
@@ -47,9 +47,8 @@ LAYOUT = ("depth: float32 little-endian (height, width) metres, optical-frame z,
           "colour: uint8 (height, width, 3) RGB; mask: uint8 (height, width), 0 none, 1 other, "
           "2 toy; row-major, row 0 at the top")
 
-# Scenes rendered per pass of the worker pool: the frames of a pass are held in memory
-# (about 2.5 MB each at 640 x 480) before they are written as row groups.
-SCENES_PER_PASS = 64
+# Scenes per worker task, and so per Parquet row group (about 2.5 MB a frame at 640 x 480);
+# `imap_chunks` keeps a few chunks per worker in flight, so memory stays bounded.
 SCENES_PER_CHUNK = 8
 
 
@@ -101,10 +100,9 @@ def render_chunk(job: RenderJob, trials: list[Mapping[str, Any]]) -> list[Frame]
 
 def render_frames(trials: Sequence[Mapping[str, Any]], job: RenderJob, *,
                   workers: int) -> Iterator[list[Frame]]:
-    """The frames of `trials` (rows of trials.parquet), in order, a pass of the pool at a time."""
-    for part in chunked(trials, SCENES_PER_PASS):
-        yield map_chunks(functools.partial(render_chunk, job), part, workers=workers,
-                         desc=f"render {job.action}", chunk_size=SCENES_PER_CHUNK)
+    """The frames of `trials` (rows of trials.parquet), in order, a chunk at a time."""
+    yield from imap_chunks(functools.partial(render_chunk, job), trials, workers=workers,
+                           desc=f"render {job.action}", chunk_size=SCENES_PER_CHUNK)
 
 
 def frames_table(frames: Sequence[Frame]) -> pa.Table:
@@ -113,8 +111,8 @@ def frames_table(frames: Sequence[Frame]) -> pa.Table:
         "scene_id": pa.array([f.scene_id for f in frames], pa.int64()),
         "depth": pa.array([np.ascontiguousarray(f.depth, dtype="<f4").tobytes() for f in frames],
                           pa.binary()),
-        "colour": pa.array([np.ascontiguousarray(f.colour, dtype=np.uint8).tobytes() for f in frames],
-                           pa.binary()),
+        "colour": pa.array([np.ascontiguousarray(f.colour, dtype=np.uint8).tobytes()
+                            for f in frames], pa.binary()),
         "mask": pa.array([np.ascontiguousarray(f.mask, dtype=np.uint8).tobytes() for f in frames],
                          pa.binary()),
     }, schema=FRAMES_SCHEMA)
@@ -131,7 +129,8 @@ def camera_from_metadata(metadata: Mapping[str, str], path: str = "frames.parque
     for key in (INTRINSICS_KEY, POSE_KEY):
         if key not in metadata:
             raise ArtifactError(f"{path}: schema metadata lacks {key!r} (not written by render?)")
-    return Camera(Intrinsics.from_json(metadata[INTRINSICS_KEY]), CameraPose.from_json(metadata[POSE_KEY]))
+    return Camera(Intrinsics.from_json(metadata[INTRINSICS_KEY]),
+                  CameraPose.from_json(metadata[POSE_KEY]))
 
 
 def decode_frame(row: Mapping[str, Any], k: Intrinsics, path: str = "frames.parquet") -> Frame:

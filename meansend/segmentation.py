@@ -74,23 +74,28 @@ def segment_colours(colour: np.ndarray, targets: Mapping[str, Sequence[int]],
     """
     references = [tuple(int(c) for c in rgb) for rgb in known]
     roles = {role: tuple(int(c) for c in targets[role]) for role in ROLES if role in targets}
-    for rgb in roles.values():
-        if rgb not in references:
-            references.append(rgb)
-    chroma = chromaticity(colour)
+    references.extend(rgb for rgb in roles.values() if rgb not in references)
     ref_chroma = chromaticity(np.asarray(references, dtype=np.uint8))
-    distance = np.full(colour.shape[:2], np.inf, dtype=np.float32)
-    nearest = np.zeros(colour.shape[:2], dtype=np.int64)
-    for i, ref in enumerate(ref_chroma):
-        d = np.hypot(chroma[..., 0] - ref[0], chroma[..., 1] - ref[1])
-        closer = d < distance
-        distance[closer] = d[closer]
-        nearest[closer] = i
-    bright = colour.astype(np.int32).sum(axis=-1) >= cfg.min_brightness
-    accepted = bright & (distance <= cfg.max_chroma_distance)
+    # Only pixels within the threshold of a target can take a label: find those first on
+    # the whole image, then compare just them with every known colour.
+    rgb = colour.astype(np.float32)
+    total = rgb.sum(axis=-1)
+    bright = total >= max(cfg.min_brightness, 1)
+    limit = np.float32(cfg.max_chroma_distance) ** 2
+    candidates = np.zeros(colour.shape[:2], dtype=bool)
+    for target in roles.values():
+        r0, g0 = ref_chroma[references.index(target)]
+        candidates |= (rgb[..., 0] - r0 * total) ** 2 + (rgb[..., 1] - g0 * total) ** 2 \
+            <= limit * total**2
+    candidates &= bright
+    rows, cols = np.nonzero(candidates)
+    chroma = rgb[rows, cols, :2] / total[rows, cols, None]
+    distance = ((chroma[:, None, :] - ref_chroma[None, :, :]) ** 2).sum(axis=-1)
+    nearest = np.argmin(distance, axis=1)
     labels = np.zeros(colour.shape[:2], dtype=np.uint8)
-    for role, rgb in roles.items():
-        labels[accepted & (nearest == references.index(rgb))] = LABELS[role]
+    for role, target in roles.items():
+        hit = nearest == references.index(target)
+        labels[rows[hit], cols[hit]] = LABELS[role]
     return labels
 
 
@@ -118,12 +123,38 @@ def in_view(position: Sequence[float], camera: Camera) -> bool:
     uv, z = project(np.asarray(position, dtype=np.float64)[None, :], camera)
     k = camera.intrinsics
     u, v = uv[0]
-    return bool(k.near <= z[0] <= k.far and -0.5 <= u <= k.width - 0.5 and -0.5 <= v <= k.height - 0.5)
+    inside = -0.5 <= u <= k.width - 0.5 and -0.5 <= v <= k.height - 0.5
+    return bool(inside and k.near <= z[0] <= k.far)
+
+
+def consistent_rim(depth: np.ndarray, mask: np.ndarray, tolerance: float) -> np.ndarray:
+    """`mask` (H, W) bool without the rim pixels whose depth is off their object's surface.
+
+    Lateral noise moves depth across occluding edges, so a pixel on the rim of an object's
+    colour mask may read the surface behind it (a "flying pixel"). A rim pixel (one with a
+    pixel outside the mask among its 8 neighbours) is kept when its depth lies within
+    `tolerance` metres of the depths of its interior neighbours, or when it has none.
+    """
+    rows, cols = np.nonzero(mask)
+    top, left = max(rows.min() - 1, 0), max(cols.min() - 1, 0)
+    box = (slice(top, rows.max() + 2), slice(left, cols.max() + 2))
+    m, z = mask[box], depth[box]
+    interior = ndimage.binary_erosion(m, np.ones((3, 3), dtype=bool))
+    known = interior & np.isfinite(z)
+    highest = ndimage.maximum_filter(np.where(known, z, -np.inf), size=3)
+    lowest = ndimage.minimum_filter(np.where(known, z, np.inf), size=3)
+    with np.errstate(invalid="ignore"):
+        near = (z >= lowest - tolerance) & (z <= highest + tolerance)
+    keep = interior | (m & (near | ~np.isfinite(highest) | ~np.isfinite(z)))
+    out = np.zeros_like(mask)
+    out[box] = keep
+    return out
 
 
 def object_clouds(depth: np.ndarray, colour: np.ndarray, truth: np.ndarray, camera: Camera,
                   targets: Mapping[str, Sequence[int]], positions: Mapping[str, Sequence[float]],
-                  known: Sequence[Sequence[int]], cfg: SegmentConfig) -> tuple[np.ndarray, list[ObjectCloud]]:
+                  known: Sequence[Sequence[int]],
+                  cfg: SegmentConfig) -> tuple[np.ndarray, list[ObjectCloud]]:
     """Segment one frame: the label image (H, W) uint8 and one `ObjectCloud` per role.
 
     depth (H, W) float32 metres (NaN = no reading), colour (H, W, 3) uint8, truth (H, W)
@@ -131,13 +162,12 @@ def object_clouds(depth: np.ndarray, colour: np.ndarray, truth: np.ndarray, came
     object's centre (3,) metres, robot frame, used only to name why an object was dropped.
     """
     labels = segment_colours(colour, targets, known, cfg)
-    structure = np.ones((3, 3), dtype=bool)
     clouds = []
     for role in ROLES:
         mask = labels == LABELS[role]
         pixels = int(np.count_nonzero(mask))
-        if cfg.erode_px > 0 and pixels:
-            mask = ndimage.binary_erosion(mask, structure, iterations=cfg.erode_px)
+        if cfg.rim_filter and pixels:
+            mask = consistent_rim(depth, mask, cfg.rim_tolerance)
         points = backproject(depth, mask, camera).astype(np.float32)
         reason = None
         if len(points) < cfg.min_points:
@@ -197,15 +227,15 @@ def segment_report(scenes: Sequence[tuple[int, list[ObjectCloud]]]) -> dict:
         if c.reason is not None:
             reasons[c.reason] = reasons.get(c.reason, 0) + 1
     kept = [scene_id for scene_id, scene in scenes if all(c.reason is None for c in scene)]
+    counts = {role: [len(c.points) for c in clouds if c.role == role and c.reason is None]
+              for role in ROLES}
     return {
         "scenes": len(scenes),
         "kept_scenes": len(kept),
         "iou": {"all": iou_stats([c.iou for c in clouds]),
                 **{role: iou_stats([c.iou for c in clouds if c.role == role]) for role in ROLES}},
-        "points": {role: {"median": float(np.median(counts)) if counts else float("nan"),
-                          "min": int(min(counts)) if counts else 0}
-                   for role in ROLES
-                   for counts in [[len(c.points) for c in clouds if c.role == role and c.reason is None]]},
+        "points": {role: {"median": float(np.median(n)) if n else float("nan"),
+                          "min": int(min(n)) if n else 0} for role, n in counts.items()},
         "dropped": dict(sorted(reasons.items())),
     }
 
@@ -282,9 +312,11 @@ def segment_frames(path: str, trials: Mapping[int, Mapping[str, Any]], job: Segm
     seen = set()
     for batch in iter_batches(path, FRAMES_SCHEMA, batch_size=SCENES_PER_PASS):
         items = scene_inputs(batch, trials, path)
+        first = len(seen)
         seen.update(item.scene_id for item in items)
         clouds = map_chunks(functools.partial(segment_chunk, job), items, workers=workers,
-                            desc=desc, chunk_size=SCENES_PER_CHUNK)
+                            desc=f"{desc} {first}-{len(seen) - 1} of {len(trials)}",
+                            chunk_size=SCENES_PER_CHUNK)
         yield list(zip(items, clouds, strict=True))
     unseen = sorted(set(trials) - seen)
     if unseen:

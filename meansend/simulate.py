@@ -12,7 +12,7 @@ from __future__ import annotations
 import functools
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -58,12 +58,14 @@ TRIALS_SCHEMA = pa.schema([
     pa.field("failure", pa.string(), nullable=False),
     pa.field("settle_attempts", pa.int64(), nullable=False),
 ])
-"""One row per trial. Positions (3,) metres and quaternions (x, y, z, w) in the robot
-frame, of the settled initial state; robot_joints: every movable joint in pybullet order
-(radians; the gripper's fingers in metres) after settling; tool_*: the tcp (gripper
-fingertips or rake mount) where the motion's stroke starts; displacements: final minus
-initial position; toy_rise: metres; failure: "none" on success, else unsettled, fell,
-unreachable, collision, missed_grasp, blocked or no_effect."""
+"""One row per trial. Positions (3,) metres and quaternions (x, y, z, w), robot frame, of
+the settled initial state, of each object's own frame (the centre of its footprint on its
+bottom face; for a rake, its mount on the flange: see `meansend.world.objects`);
+robot_joints: every movable joint in pybullet order (radians; the gripper's fingers in
+metres) after settling; tool_*: the tcp (gripper fingertips or rake mount) where the
+motion's stroke starts; displacements: final minus initial position; toy_rise: metres;
+failure: "none" on success, else unsettled, fell, unreachable, collision, missed_grasp,
+blocked or no_effect; settle_attempts: how often the scene was drawn until it settled."""
 
 
 @dataclass(frozen=True)
@@ -80,11 +82,13 @@ class SimulateJob:
 
 @dataclass
 class TrialResult:
+    """A trial's row (TRIALS_SCHEMA), its trace if it is a sample scene, and the process
+    time (core-seconds) spent building and settling the scene and acting on it."""
+
     row: dict[str, Any]
     trace: Trace | None = None
     settle_s: float = 0.0
     act_s: float = 0.0
-    timings: dict[str, float] = field(default_factory=dict)
 
 
 def run_trial(sim: Simulator, job: SimulateJob, scene_id: int) -> TrialResult:
@@ -134,10 +138,11 @@ def simulate_chunk(job: SimulateJob, scene_ids: list[int]) -> list[TrialResult]:
         return [run_trial(sim, job, i) for i in scene_ids]
 
 
-def simulate_trials(job: SimulateJob, trials: int, *, workers: int) -> list[TrialResult]:
+def simulate_trials(job: SimulateJob, trials: int, *, workers: int,
+                    chunk_size: int = 8) -> list[TrialResult]:
     """Trials 0 .. trials-1 of `job.action`, in scene order, fanned out over `workers`."""
     return map_chunks(functools.partial(simulate_chunk, job), list(range(trials)),
-                      workers=workers, desc=f"simulate {job.action}", chunk_size=8)
+                      workers=workers, desc=f"simulate {job.action}", chunk_size=chunk_size)
 
 
 def trials_table(results: Sequence[TrialResult]) -> pa.Table:

@@ -35,7 +35,8 @@ def main(args: argparse.Namespace) -> None:
     params = section_hash_input(cfg, "seed", "simulate", "render")
     clear_layer(args.rerun)
     missing = []
-    with TableWriter(args.out, FRAMES_SCHEMA, params=params, metadata=camera_metadata(camera)) as out:
+    metadata = camera_metadata(camera)
+    with TableWriter(args.out, FRAMES_SCHEMA, params=params, metadata=metadata) as out:
         for frames in render_frames(trials, job, workers=args.workers):
             out.write(frames_table(frames))
             missing.extend(np.isnan(f.depth).mean() for f in frames)

@@ -38,13 +38,13 @@ def main(args: argparse.Namespace) -> None:
                                 desc=f"segment {args.action}"):
         scenes.extend((item.scene_id, clouds) for item, clouds in batch)
         for item, clouds in batch:
-            if item.scene_id < cfg.rerun.samples and all(c.reason is None for c in clouds):
+            if item.scene_id < cfg.rerun.samples:  # dropped ones too: the images show why
                 with open_recording(args.action, item.scene_id,
                                     recording_path(args.rerun, item.scene_id)) as rec:
                     log_colour_segmentation(rec, segment_scene(job, item)[0])
                     for cloud in clouds:
                         log_points(rec, cloud.role, cloud.points)
-    params = section_hash_input(cfg, "seed", "segment")
+    params = section_hash_input(cfg, "segment")
     write_table(args.out, points_table(scenes), params=params)
     dropped = dropped_table(scenes)
     write_table(args.dropped, dropped, params=params)

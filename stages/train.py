@@ -38,7 +38,8 @@ def main(args: argparse.Namespace) -> None:
 
     models = fit_final(features, pool, train.spaces, train.estimator, action=args.action,
                        seed=cfg.seed)
-    save_models(args.models, models, train.spaces, train.estimator, len(pool))
+    save_models(args.models, models, train.spaces, train.estimator, len(pool),
+                {s: features.dimension(s) for s in train.spaces})
     params = section_hash_input(cfg, "seed", "train")
     write_table(args.predictions, predictions_table(features, test, models, train.spaces),
                 params=params, metadata={"meansend.action": args.action})

@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib.util
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +15,9 @@ from sklearn.metrics import brier_score_loss, roc_auc_score
 
 from meansend.artifacts import write_json, write_table, write_text
 from meansend.config.compose import compose_params
+from meansend.config.featurize import FeaturizeConfig
 from meansend.errors import ArtifactError
+from meansend.features import features_schema
 from meansend.learning.correlate import CSV_COLUMNS
 from meansend.learning.curves import curve_csv
 from meansend.learning.evaluate import (
@@ -25,7 +28,7 @@ from meansend.learning.evaluate import (
 )
 from meansend.learning.metrics import interval, learning_auc, n_to_fraction, phi, score
 from meansend.learning.models import PREDICTIONS_SCHEMA
-from meansend.learning.spaces import INPUT_SCHEMA, RELATIONS, SPACES
+from meansend.learning.spaces import RELATIONS, SPACES, read_features
 from meansend.learning.synthetic import synthetic_features
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -126,10 +129,22 @@ def test_curve_csv_round_trips(tmp_path):
         read_curve_csv(path)
 
 
-def test_input_schema_agrees_with_featurize():
-    features = pytest.importorskip("meansend.features")
-    for field in INPUT_SCHEMA:
-        assert features.FEATURES_SCHEMA.field(field.name).type.equals(field.type), field.name
+def test_features_of_featurize_schema_are_read_whatever_its_bin_counts(tmp_path):
+    path = tmp_path / "features.parquet"
+    write_table(path, synthetic_features("lift", 12), params={})
+    features = read_features(path)
+    assert [features.dimension(s) for s in SPACES] == [18, 318, 243, 1018]
+    assert features.matrix("2d").dtype == np.float64
+    coarse = features_schema(FeaturizeConfig(bins_1d=20, bins_2d=5, bins_3d=4))
+    table = pa.table({f.name: pa.array([], f.type) for f in coarse}, schema=coarse)
+    write_table(path, table, params={})
+    assert read_features(path).dimension("3d") == 18 + 64
+    wrong = pa.schema([f if f.name != "hist2d" else pa.field("hist2d", pa.string())
+                       for f in coarse])
+    write_table(path, pa.table({f.name: pa.array([], f.type) for f in wrong}, schema=wrong),
+                params={})
+    with pytest.raises(ArtifactError, match="features.parquet: column 'hist2d'"):
+        read_features(path)
 
 
 def write_action(root: Path, action: str, rows: list[dict], n: int) -> None:
@@ -192,3 +207,22 @@ def test_json_writes_undefined_values_as_null(tmp_path):
     path = tmp_path / "m.json"
     write_json(path, {"a": {"b": math.nan, "c": [math.nan, 0.5]}})
     assert json.loads(path.read_text()) == {"a": {"b": None, "c": [None, 0.5]}}
+
+
+def test_the_dvc_plot_template_draws_the_plot_columns():
+    text = (ROOT / "meansend" / "learning" / "learning_curves.vega.json").read_text()
+    template = json.loads(text)
+    assert template["data"] == {"values": "<DVC_METRIC_DATA>"}
+    assert "<DVC_METRIC_X>" in text and "<DVC_METRIC_Y>" in text
+    fields = set(re.findall(r'"field": "([a-z_]+)"', text))
+    assert fields <= set(PLOT_COLUMNS) | {"rev"}
+
+
+def test_evaluate_names_a_missing_curve_file(tmp_path, tiny_params, capsys):
+    evaluate = load_stage("evaluate")
+    with pytest.raises(SystemExit):
+        evaluate.run_stage(evaluate.main, evaluate.parser(), [
+            "--params", str(tiny_params), "--actions", "pull", "--curves", str(tmp_path),
+            "--metrics", str(tmp_path / "m.json"), "--plot", str(tmp_path / "c.csv"),
+            "--figure", str(tmp_path / "f.png")])
+    assert "pull/curve.csv: no such file" in capsys.readouterr().err

@@ -66,7 +66,8 @@ def test_frames_hold_depth_colour_and_the_true_mask(frames) -> None:
 def test_frames_round_trip_through_parquet(frames, tmp_path) -> None:
     camera = camera_from_config(SMALL)
     path = tmp_path / "frames.parquet"
-    with TableWriter(path, FRAMES_SCHEMA, params={"render": 1}, metadata=camera_metadata(camera)) as w:
+    metadata = camera_metadata(camera)
+    with TableWriter(path, FRAMES_SCHEMA, params={"render": 1}, metadata=metadata) as w:
         w.write(frames_table(frames[:2]))
         w.write(frames_table(frames[2:]))
     assert pq.ParquetFile(path).num_row_groups == 2

@@ -160,3 +160,21 @@ def test_hidden_and_out_of_view_objects_are_recorded_drops(client) -> None:
     report = segment_report(scenes)
     assert report["dropped"] == {OUT_OF_VIEW: 1, TOO_FEW_POINTS: 1}
     assert report["kept_scenes"] == 0 and report["iou"]["other"]["median"] > 0.95
+
+
+def test_rim_pixels_reading_the_surface_behind_are_dropped() -> None:
+    from meansend.segmentation import consistent_rim
+
+    depth = np.full((20, 20), 2.0, dtype=np.float32)  # the table behind
+    mask = np.zeros((20, 20), dtype=bool)
+    mask[5:12, 5:12] = True
+    depth[5:12, 5:12] = 1.9  # the object
+    depth[5, 7] = 2.0  # lateral noise moved the table's depth onto two rim pixels
+    depth[11, 6] = 2.0
+    depth[5, 5] = np.nan  # no reading: nothing to judge, it stays (back-projection skips it)
+    kept = consistent_rim(depth, mask, tolerance=0.02)
+    assert not kept[5, 7] and not kept[11, 6]
+    assert kept.sum() == mask.sum() - 2 and not (kept & ~mask).any()
+    line = np.zeros((20, 20), dtype=bool)
+    line[10, 3:15] = True  # one pixel wide: all rim, no interior to compare with
+    np.testing.assert_array_equal(consistent_rim(depth, line, 0.02), line)

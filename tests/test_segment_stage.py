@@ -64,11 +64,14 @@ def run(name: str, tmp: Path, workers: int, suffix: str = "") -> None:
     common = ["--params", str(tmp / "params.yaml"), "--action", "pull", "--workers", str(workers),
               "--trials", str(tmp / "trials.parquet")]
     if name == "render":
-        extra = ["--out", str(tmp / f"frames{suffix}.parquet"), "--rerun", str(tmp / f"rerun-render{suffix}")]
+        extra = ["--out", str(tmp / f"frames{suffix}.parquet"),
+                 "--rerun", str(tmp / f"rerun-render{suffix}")]
     else:
-        extra = ["--frames", str(tmp / "frames.parquet"), "--out", str(tmp / f"points{suffix}.parquet"),
+        extra = ["--frames", str(tmp / "frames.parquet"),
+                 "--out", str(tmp / f"points{suffix}.parquet"),
                  "--dropped", str(tmp / f"dropped{suffix}.parquet"),
-                 "--report", str(tmp / f"segment{suffix}.json"), "--rerun", str(tmp / f"rerun-segment{suffix}")]
+                 "--report", str(tmp / f"segment{suffix}.json"),
+                 "--rerun", str(tmp / f"rerun-segment{suffix}")]
     run_stage(module.main, module.parser(), common + extra)
 
 
@@ -91,7 +94,8 @@ def test_render_then_segment(workspace, monkeypatch) -> None:
     assert report["iou"]["all"]["median"] > 0.95
     rrd = tmp / "rerun-segment" / "scene-0.rrd"
     verify = subprocess.run([str(Path(sys.executable).parent / "rerun"), "rrd", "verify", str(rrd),
-                             str(tmp / "rerun-render" / "scene-0.rrd")], capture_output=True, text=True)
+                             str(tmp / "rerun-render" / "scene-0.rrd")],
+                            capture_output=True, text=True)
     assert verify.returncode == 0, verify.stderr
 
     # byte-identical with two workers (one scene per task, so both workers take part)
@@ -107,7 +111,8 @@ def test_render_then_segment(workspace, monkeypatch) -> None:
 def test_segment_names_a_missing_frames_file(workspace, capsys) -> None:
     module = stage("segment")
     argv = ["--params", str(workspace / "params.yaml"), "--action", "pull", "--workers", "1",
-            "--trials", str(workspace / "trials.parquet"), "--frames", str(workspace / "nope.parquet"),
+            "--trials", str(workspace / "trials.parquet"),
+            "--frames", str(workspace / "nope.parquet"),
             "--out", str(workspace / "p.parquet"), "--dropped", str(workspace / "d.parquet"),
             "--report", str(workspace / "r.json"), "--rerun", str(workspace / "rr")]
     with pytest.raises(SystemExit) as exit_info:

@@ -55,6 +55,16 @@ def test_bad_camera_is_a_config_error_naming_the_key() -> None:
         CameraConfig(position=[0.0, 0.0, 2.0], target=[0.0, 0.0, 0.0], up=[0.0, 0.0, 1.0])
 
 
+def test_noise_terms_switch_one_by_one() -> None:
+    cfg = NoiseConfig().only("axial", "shadow")
+    enabled = {f.name: getattr(cfg, f.name).enabled for f in dataclasses.fields(cfg)}
+    assert enabled == {"axial": True, "lateral": False, "quantisation": False, "shadow": True,
+                       "grazing": False, "colour": False}
+    assert cfg.axial.base == NoiseConfig().axial.base  # the other values are kept
+    with pytest.raises(ConfigError, match="noise: unknown terms"):
+        NoiseConfig().only("speckle")
+
+
 def test_metric_depth_inverts_the_depth_buffer_and_blanks_out_of_range() -> None:
     k = camera_from_config(SMALL).intrinsics
     z = np.array([0.5, 0.8, 1.0, 2.5, 4.0, 6.0])
@@ -92,7 +102,8 @@ def test_axial_sigma_is_nguyen_with_the_angle_term_only_above_60_degrees() -> No
     base = 0.0012 + 0.0019 * (z - 0.4) ** 2
     t70 = np.radians(70.0)
     np.testing.assert_allclose(sigma[[0, 1, 3]], base[[0, 1, 3]])
-    assert sigma[2] == pytest.approx(base[2] + 0.0001 / np.sqrt(2.0) * t70**2 / (np.pi / 2 - t70) ** 2)
+    angular = 0.0001 / np.sqrt(2.0) * t70**2 / (np.pi / 2 - t70) ** 2
+    assert sigma[2] == pytest.approx(base[2] + angular)
 
 
 def test_lateral_sigma_formula_and_cap() -> None:
@@ -206,6 +217,7 @@ def test_camera_json_round_trip() -> None:
     assert k == camera.intrinsics
     np.testing.assert_array_equal(pose.rotation, camera.pose.rotation)
     again = Camera(k, pose)
-    np.testing.assert_array_equal(project(np.zeros((1, 3)), again)[0], project(np.zeros((1, 3)), camera)[0])
+    origin = np.zeros((1, 3))
+    np.testing.assert_array_equal(project(origin, again)[0], project(origin, camera)[0])
     np.testing.assert_allclose(look_at([1, 0, 1], [0, 0, 0], [0, 0, 1]).rotation[:, 2],
                                np.array([-1, 0, -1]) / np.sqrt(2))

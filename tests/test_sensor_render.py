@@ -52,7 +52,7 @@ def test_noise_off_box_points_lie_on_its_surface(client) -> None:
 
 
 @pytest.mark.parametrize("distance", [1.0, 2.0])
-def test_rendered_plane_depth_residual_within_20_percent_of_the_axial_formula(client, distance) -> None:
+def test_rendered_plane_residual_within_20_percent_of_the_axial_formula(client, distance) -> None:
     # The Kinect looks along +x at a wall facing it: every pixel's depth is `distance`.
     cfg = CameraConfig(position=[0.0, 0.0, 0.5], target=[1.0, 0.0, 0.5], width=160, height=120,
                        focal_px=145.0)
@@ -74,7 +74,8 @@ def test_rendered_box_casts_a_projector_shadow_and_loses_its_edges(client) -> No
     add_box(client, (0.01, 3.0, 3.0), (2.01, 0.0, 0.5))
     box = add_box(client, (0.05, 0.15, 0.15), (1.2, 0.0, 0.5))
     view = render_view(client, camera, LIGHT)
-    frame = read_out(view, camera, NoiseConfig().only("shadow", "grazing"), np.random.default_rng(0))
+    noise = NoiseConfig().only("shadow", "grazing")
+    frame = read_out(view, camera, noise, np.random.default_rng(0))
     lost = np.isnan(frame.depth)
     columns = np.nonzero(view.body[60] == box)[0]
     left, right = columns.min(), columns.max()

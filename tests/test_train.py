@@ -17,6 +17,7 @@ from meansend.errors import ConfigError
 from meansend.learning.balance import SPLIT_SCHEMA, Balanced, balance
 from meansend.learning.curves import (
     CURVE_COLUMNS,
+    SPAWN_WORTH,
     CurveData,
     learning_curves,
     plan_fits,
@@ -25,7 +26,7 @@ from meansend.learning.curves import (
 )
 from meansend.learning.estimators import build_estimator
 from meansend.learning.models import PREDICTIONS_SCHEMA
-from meansend.learning.spaces import SPACES, features_from_table, space_dimension
+from meansend.learning.spaces import SPACES, features_from_table
 from meansend.learning.synthetic import synthetic_features
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -93,8 +94,9 @@ def test_every_space_trains_on_the_same_scenes_at_a_size_and_repeat():
 
 def test_learning_curves_do_not_depend_on_the_number_of_workers():
     data = curve_data()
-    fits = plan_fits(data.pool_label, ["pca", "2d"], action="lift", seed=0, min_size=10,
-                     max_size=3000, sizes=2, repeats=2)
+    fits = plan_fits(data.pool_label, list(SPACES), action="lift", seed=0, min_size=10,
+                     max_size=3000, sizes=3, repeats=3)
+    assert len(fits) >= SPAWN_WORTH  # so that two workers are really spawned
     one = learning_curves(data, fits, FOREST, workers=1)
     two = learning_curves(data, fits, FOREST, workers=2)
     assert one == two
@@ -150,7 +152,7 @@ def test_train_stage_writes_curves_models_predictions_and_recordings(tmp_path, t
     manifest = json.loads((out["models"] / "manifest.json").read_text())
     assert set(manifest) == set(SPACES)
     assert all(m["fitted"] and (out["models"] / m["file"]).is_file() for m in manifest.values())
-    assert manifest["3d"]["n_features"] == space_dimension("3d") == 1018
+    assert manifest["3d"]["n_features"] == 1018
     predictions = read_table(out["predictions"], PREDICTIONS_SCHEMA)
     n_test = int((split.split == "test").sum())
     assert len(predictions) == n_test * len(SPACES)
@@ -163,6 +165,10 @@ def test_train_stage_writes_curves_models_predictions_and_recordings(tmp_path, t
     rerun = shutil.which("rerun", path=str(ROOT / ".venv" / "bin")) or shutil.which("rerun")
     if rerun:
         subprocess.run([rerun, "rrd", "verify", str(recording)], check=True, capture_output=True)
+        printed = subprocess.run([rerun, "rrd", "print", str(recording)], check=True,
+                                 capture_output=True, text=True).stdout
+        assert "meansend/lift/scene-0" in printed
+        assert all(f"/scene/prediction/{s} - data columns: [Scalars" in printed for s in SPACES)
 
 
 def test_train_stage_handles_an_empty_split(tmp_path, tiny_params):

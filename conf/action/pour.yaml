@@ -5,7 +5,7 @@ defaults:
 program: pour
 partner: base
 placement: {ontop: 0.3, inside: 0.35, beside: 0.35, behind: 0.0}
-wait_steps: 120
+wait_steps: 180
 grip_depth: 0.03
 min_tool_height: 0.008
 rim_inset: 0.006

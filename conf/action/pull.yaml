@@ -9,4 +9,4 @@ wait_steps: 60         # physics steps after the motion, before measuring
 drag_distance: 0.25    # metres
 success_distance: 0.15 # the toy moved at least this far towards the robot
 margin: 0.045          # the closed gripper this far beyond the base's far edge
-tool_height: 0.012     # fingertips above the table during the stroke
+tool_height: 0.006     # fingertips above the table during the stroke

@@ -9,4 +9,4 @@ wait_steps: 60
 push_distance: 0.25
 success_distance: 0.15 # the toy moved at least this far away from the robot
 margin: 0.045          # the closed gripper this far before the base's near edge
-tool_height: 0.012
+tool_height: 0.006

@@ -5,3 +5,5 @@ bins_1d: 50
 bins_2d: 15
 bins_3d: 10
 smooth_sigma: 1.0 # Gaussian smoothing, in bins
+method: fast      # fast (sorting, dominance counting, compiled loop) or exact (numpy all pairs);
+                  # both give the same histograms

@@ -11,7 +11,8 @@ settle_attempts: 4               # a scene that does not settle is drawn again, 
 min_radius: 0.45                 # the other object's distance from the robot base ...
 max_radius: 1.15                 # ... (the arm reaches about 1.2 m)
 max_bearing_deg: 75.0            # ... and bearing from the robot's x axis
-workspace_radius: 1.8            # toys placed `beside` may lie anywhere out to here
+workspace_radius: 1.8            # the half disc of the workspace (DESIGN section 1)
+beside_max_radius: 1.4           # toys placed `beside` lie anywhere out to here
 drop_height: 0.01                # objects are dropped from this far above their support
 arm_speed: 1.2                   # tcp speed of moves over the scene
 descend_speed: 0.6               # tcp speed of descents and retreats

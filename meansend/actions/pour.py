@@ -1,4 +1,4 @@
-"""pour: grasp the base at its rim, lift it, tilt it about the radial axis."""
+"""pour: grasp the base at its rim, lift it, tilt it about the grasp's (radial) axis."""
 
 from __future__ import annotations
 
@@ -16,15 +16,20 @@ def run(trial: Trial) -> Outcome:
     pos, orn = trial.arm.tcp()
     up = pos + np.array([0.0, 0.0, cfg.lift_height])
     trial.move(up, orn, speed=WORK_SPEED)
-    u = trial.radial("other") if np.linalg.norm(up[:2]) < 1e-6 else up[:2] / np.linalg.norm(up[:2])
+    # the grasp's closing axis: radial for round bases, across the gripped wall otherwise
+    axis = np.array(trial.sim.client.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 1]
     half = math.radians(cfg.tilt_deg) / 2
-    turn = (u[0] * math.sin(half), u[1] * math.sin(half), 0.0, math.cos(half))
+    turn = (*(axis * math.sin(half)), math.cos(half))
     _, tilted = trial.sim.client.multiplyTransforms((0, 0, 0), turn, (0, 0, 0), orn)
     trial.move(up, orn, tilt_to=tilted)
     trial.arm.wait(cfg.wait_steps)
     c = trial.sim.client
     toy = trial.sim.pose(trial.toy)[0]
     moved = float(np.linalg.norm(toy - trial.scene.toy_position))
-    on_table = bool(c.getContactPoints(bodyA=trial.toy, bodyB=trial.scene.bodies["table"]))
-    resting = on_table and trial.sim.speed(trial.toy) < 0.05
-    return finish(trial, moved >= cfg.success_distance and resting, grasp_missed=not held)
+    bodies = trial.scene.bodies
+    # out on the table, clear of the base and the arm (a toy may still roll: it counts)
+    on_table = bool(c.getContactPoints(bodyA=trial.toy, bodyB=bodies["table"]))
+    clear = not any(c.getContactPoints(bodyA=trial.toy, bodyB=bodies[k])
+                    for k in ("other", "robot"))
+    return finish(trial, moved >= cfg.success_distance and on_table and clear,
+                  grasp_missed=not held)

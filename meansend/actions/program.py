@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from meansend.config.action import ActionConfig
-from meansend.relations import Pose, centre, corners
+from meansend.relations import Pose, centre, outline
 from meansend.world.arm import Arm, Motion
 from meansend.world.objects import OBJECTS
 from meansend.world.robot import down
@@ -23,6 +23,7 @@ from meansend.world.simulator import Simulator
 SAFE_CLEARANCE = 0.15  # metres above the taller object for moves over the scene
 WORK_SPEED = 0.4  # m/s for strokes in contact
 IK_MIN = 8  # steps: the least a motion may be given
+MOVE_MAX_STEPS = 900  # 3.75 s: the most one straight-line motion may take
 
 
 @dataclass
@@ -49,6 +50,10 @@ class Trial:
     motions: list[Motion] = field(default_factory=list)
     tool_pose: tuple[np.ndarray, np.ndarray] | None = None
 
+    def __post_init__(self) -> None:
+        # motions report arm links (not the tool) that touch either object
+        self.arm.watched = (self.other, self.toy)
+
     @property
     def other(self) -> int:
         return self.scene.bodies["other"]
@@ -65,9 +70,10 @@ class Trial:
         name = self.scene.other_name if role == "other" else self.scene.toy_name
         return centre(name, self.pose(role))
 
-    def corners(self, role: str) -> np.ndarray:
+    def outline(self, role: str) -> np.ndarray:
+        """(K, 3) metres: points on the object's outline, robot frame."""
         name = self.scene.other_name if role == "other" else self.scene.toy_name
-        return corners(name, self.pose(role))
+        return outline(name, self.pose(role))
 
     def radial(self, role: str = "other") -> np.ndarray:
         """(2,) unit vector from the robot base towards the object's centre."""
@@ -76,7 +82,7 @@ class Trial:
 
     def extent(self, role: str, direction: np.ndarray) -> tuple[float, float]:
         """How far the footprint reaches behind and ahead of the centre along `direction`."""
-        proj = (self.corners(role)[:, :2] - self.centre(role)[:2]) @ direction
+        proj = (self.outline(role)[:, :2] - self.centre(role)[:2]) @ direction
         return float(-proj.min()), float(proj.max())
 
     def toy_grasp_yaw(self) -> float:
@@ -89,14 +95,16 @@ class Trial:
         return toy_yaw + math.pi / 2 if narrow_x else toy_yaw
 
     def safe_z(self) -> float:
-        top = max(self.corners("other")[:, 2].max(), self.corners("toy")[:, 2].max())
+        """Height (m) for moves over the scene: SAFE_CLEARANCE above the taller object."""
+        top = max(self.outline("other")[:, 2].max(), self.outline("toy")[:, 2].max())
         return float(top + SAFE_CLEARANCE)
 
     def move(self, position, orientation, speed: float | None = None, **kw) -> Motion:
+        """`Arm.move` within what is left of the trial's `action_max_seconds`."""
         steps = int(self.sim.cfg.action_max_seconds / self.sim.cfg.time_step)
         used = sum(m.steps for m in self.motions)
         motion = self.arm.move(position, orientation, speed=speed,
-                               max_steps=max(IK_MIN, min(900, steps - used)), **kw)
+                               max_steps=max(IK_MIN, min(MOVE_MAX_STEPS, steps - used)), **kw)
         self.motions.append(motion)
         return motion
 
@@ -110,9 +118,9 @@ class Trial:
         return motion
 
     def retreat(self, dz: float = 0.1) -> None:
+        """Straight up by `dz` metres from where the tool is."""
         pos, orn = self.arm.tcp()
         self.move(pos + np.array([0.0, 0.0, dz]), orn, speed=self.sim.cfg.descend_speed)
-
 
 
 def yaw_of(direction: np.ndarray) -> float:

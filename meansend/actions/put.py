@@ -12,13 +12,13 @@ def run(trial: Trial) -> Outcome:
     cfg = trial.cfg
     held = grasp_toy(trial)
     pos, orn = trial.arm.tcp()
-    base_top = float(trial.corners("other")[:, 2].max())
+    base_top = float(trial.outline("other")[:, 2].max())
     carry = max(pos[2], base_top) + cfg.carry_height
     trial.move((pos[0], pos[1], carry), orn)
     goal = trial.centre("other")
     trial.move((goal[0], goal[1], carry), orn)
     # release with the toy's bottom `release_height` above the base's top
-    toy_bottom = float(trial.corners("toy")[:, 2].min())
+    toy_bottom = float(trial.outline("toy")[:, 2].min())
     tcp_over_bottom = trial.arm.tcp()[0][2] - toy_bottom
     trial.move((goal[0], goal[1], base_top + cfg.release_height + tcp_over_bottom), orn)
     trial.arm.open()

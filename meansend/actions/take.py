@@ -12,7 +12,7 @@ def grasp_toy(trial: Trial) -> bool:
     its narrower side; True if the grasp holds."""
     cfg = trial.cfg
     c = trial.centre("toy")
-    top = float(trial.corners("toy")[:, 2].max())
+    top = float(trial.outline("toy")[:, 2].max())
     z = max(c[2] - 0.5 * (top - c[2]), top - cfg.grip_depth, cfg.min_tool_height)
     trial.arm.open(steps=1)
     trial.approach(c[:2], trial.toy_grasp_yaw(), z)

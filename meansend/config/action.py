@@ -75,7 +75,7 @@ class PullConfig(ActionConfig):
     drag_distance: float = 0.25
     success_distance: float = 0.15
     margin: float = 0.045
-    tool_height: float = 0.012
+    tool_height: float = 0.006
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -88,7 +88,7 @@ class PushConfig(ActionConfig):
     push_distance: float = 0.25
     success_distance: float = 0.15
     margin: float = 0.045
-    tool_height: float = 0.012
+    tool_height: float = 0.006
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -51,7 +51,7 @@ class EvaluateConfig:
 
 @dataclass
 class CorrelateConfig:
-    space: str = "2d"
+    space: str = "1d"
     threshold: float = 0.5
 
     def __post_init__(self) -> None:

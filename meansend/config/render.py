@@ -45,7 +45,8 @@ class CameraConfig:
         cross = [view[1] * self.up[2] - view[2] * self.up[1],
                  view[2] * self.up[0] - view[0] * self.up[2],
                  view[0] * self.up[1] - view[1] * self.up[0]]
-        require(sum(c * c for c in cross) > 1e-12, "up", "must not be parallel to the view direction")
+        require(sum(c * c for c in cross) > 1e-12, "up",
+                "must not be parallel to the view direction")
 
 
 @dataclass
@@ -69,7 +70,8 @@ class AxialNoiseConfig:
 
 @dataclass
 class LateralNoiseConfig:
-    """Nguyen et al. 2012: pixel displacement sigma_L = base_px + angular*theta/(pi/2 - theta) px."""
+    """Nguyen et al. 2012: pixel displacement of std
+    sigma_L = base_px + angular*theta/(pi/2 - theta) pixels."""
 
     enabled: bool = True
     base_px: float = 0.8
@@ -141,13 +143,14 @@ class NoiseConfig:
         unknown = sorted(set(terms) - set(names))
         require(not unknown, "noise", f"unknown terms {unknown} (known: {', '.join(names)})")
         return dataclasses.replace(self, **{
-            name: dataclasses.replace(getattr(self, name), enabled=name in terms) for name in names})
+            name: dataclasses.replace(getattr(self, name), enabled=name in terms)
+            for name in names})
 
 
 @dataclass
 class LightConfig:
     """TinyRenderer's lighting. No specular term and ambient + diffuse <= 1 keep a surface's
-    rendered colour a brightness-scaled copy of its palette colour (the segmentation relies on it)."""
+    rendered colour a brightness-scaled copy of its palette colour (segmentation relies on it)."""
 
     direction: list[float] = field(default_factory=lambda: [1.0, 0.5, 2.0])
     ambient: float = 0.6

@@ -13,7 +13,8 @@ class SimulateConfig:
 
     min_radius / max_radius / max_bearing_deg: where the `other` object is placed (distance
     from the robot base and bearing from its x axis); toys placed `beside` may lie anywhere
-    in the workspace up to `workspace_radius`.
+    on the table out to `beside_max_radius` (<= `workspace_radius`, the half disc of the
+    workspace; beyond the arm's reach of about 1.2 m they make unreachable failures).
     settle_speed: a scene has settled when every object moves slower than this (m/s).
     arm_speed / descend_speed: tcp speeds (m/s) of moves over the scene and of descents
     and retreats; strokes in contact with objects run at the programs' own speeds.
@@ -31,6 +32,7 @@ class SimulateConfig:
     max_radius: float = 1.15
     max_bearing_deg: float = 75.0
     workspace_radius: float = 1.8
+    beside_max_radius: float = 1.4
     drop_height: float = 0.01
     arm_speed: float = 1.2
     descend_speed: float = 0.6
@@ -47,6 +49,8 @@ class SimulateConfig:
         require(self.settle_attempts >= 1, "settle_attempts", "must be >= 1")
         require(0 < self.min_radius < self.max_radius <= self.workspace_radius, "min_radius",
                 "must satisfy 0 < min_radius < max_radius <= workspace_radius")
+        require(self.min_radius < self.beside_max_radius <= self.workspace_radius,
+                "beside_max_radius", "must lie in (min_radius, workspace_radius]")
         require(0 < self.max_bearing_deg <= 90, "max_bearing_deg", "must be in (0, 90]")
         positive(self.drop_height, "drop_height")
         positive(self.arm_speed, "arm_speed")

@@ -26,6 +26,7 @@ from meansend.parallel import map_chunks
 log = logging.getLogger(__name__)
 
 CURVE_COLUMNS = ("n_train", "space", "repeat", *SCORES)
+SPAWN_WORTH = 32  # fits below which learning_curves stays in this process
 
 
 def training_sizes(pool: int, min_size: int, max_size: int, count: int) -> list[int]:
@@ -122,6 +123,8 @@ def learning_curves(data: CurveData, fits: list[Fit], estimator: dict[str, Any],
     if not fits or len(data.test_label) == 0:
         return []
     build_estimator(estimator, 0)  # a bad estimator config fails here, once, with its key
+    if len(fits) < SPAWN_WORTH:
+        workers = 1  # spawning a worker costs seconds of imports, more than a few small fits
     chunk = max(1, math.ceil(len(fits) / (4 * max(workers, 1))))
     return map_chunks(functools.partial(_fit_chunk, data=data, estimator=estimator), fits,
                       workers=workers, desc="fits", chunk_size=chunk)

@@ -2,7 +2,7 @@
 
 Per action and space, the metrics of the largest training size (the whole pool where it is
 below `train.max_size`) are the means over repeats of the test scores; `accuracy_ci95` is
-the Student-t interval of that mean at the configured level. `learning_auc` is the mean of
+the Student-t interval of that mean at the configured level, clipped to [0, 1]. `learning_auc` is the mean of
 the curve's mean accuracies over its log-spaced sizes; `n_to_90` the smallest size whose
 mean accuracy reaches 90% of the best final accuracy among the action's spaces.
 """
@@ -64,6 +64,8 @@ def summarise(rows: list[dict[str, Any]], space: str, level: float) -> list[Curv
     for n in sorted({r["n_train"] for r in rows if r["space"] == space}):
         at = [r for r in rows if r["space"] == space and r["n_train"] == n]
         accuracy, low, high = interval(np.array([r["accuracy"] for r in at]), level)
+        # a t-interval over few repeats can pass the bounds of an accuracy; report it clipped
+        low, high = (max(low, 0.0), min(high, 1.0)) if math.isfinite(low) else (low, high)
         means = {s: interval(np.array([r[s] for r in at]), level)[0] for s in SCORES}
         points.append(CurvePoint(n, accuracy, low, high, means, len(at)))
     return points

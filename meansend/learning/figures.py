@@ -37,6 +37,8 @@ def learning_curves_figure(curves: dict[str, dict[str, list[CurvePoint]]], path:
                            level: float) -> None:
     """One panel per action (3 columns), log x: mean test accuracy and its band per space."""
     plt = _pyplot()
+    from matplotlib import ticker
+
     actions = list(curves)
     columns = 3
     rows = max(1, math.ceil(len(actions) / columns))
@@ -57,6 +59,10 @@ def learning_curves_figure(curves: dict[str, dict[str, list[CurvePoint]]], path:
             drawn = True
         ax.axhline(0.5, color="black", linewidth=0.6, linestyle=":")
         ax.set_xscale("log")
+        # plain numbers at 1-2-5 steps: training sizes read better than powers of ten
+        ax.xaxis.set_major_locator(ticker.LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+        ax.xaxis.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.xaxis.set_minor_formatter(ticker.NullFormatter())
         ax.set_ylim(0.3, 1.02)
         ax.set_title(action)
         ax.grid(True, which="both", alpha=0.25)
@@ -77,7 +83,7 @@ def learning_curves_figure(curves: dict[str, dict[str, list[CurvePoint]]], path:
                 labels.append(label)
     fig.legend(handles, labels, loc="upper center", ncol=max(1, len(labels)), frameon=False,
                title=f"state space (mean over repeats, {level:.0%} interval)")
-    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.75 / fig.get_figheight()))  # 0.75 in for the legend
     _save(fig, path)
     plt.close(fig)
 
@@ -97,6 +103,8 @@ def relations_figure(phi: dict[str, dict[str, float]], path: str | Path, space: 
     ax.set_xticks(range(len(RELATIONS)), RELATIONS)
     ax.set_yticks(range(len(actions)), actions)
     ax.set_title(f"phi(predicted success, relation), {space} space, test scenes", fontsize=9)
+    ax.set_xlabel("n/a: undefined (relation absent from the test scenes, or constant prediction)",
+                  fontsize=7)
     fig.colorbar(image, ax=ax, label="phi")
     fig.tight_layout()
     _save(fig, path)

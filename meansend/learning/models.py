@@ -15,7 +15,7 @@ from meansend.artifacts import atomic_path, write_json
 from meansend.learning.curves import probability_of_success
 from meansend.learning.estimators import build_estimator
 from meansend.learning.seeds import learning_rng
-from meansend.learning.spaces import FeatureSet, space_dimension
+from meansend.learning.spaces import FeatureSet
 
 log = logging.getLogger(__name__)
 
@@ -47,7 +47,7 @@ def fit_final(features: FeatureSet, pool_rows: np.ndarray, spaces: list[str],
 
 
 def save_models(directory: str | Path, models: dict[str, Any], spaces: list[str],
-                estimator: dict[str, Any], n_train: int) -> None:
+                estimator: dict[str, Any], n_train: int, dimensions: dict[str, int]) -> None:
     """`<space>.joblib` per fitted model, and `manifest.json` saying what each file holds.
 
     The manifest is written whatever was fitted, so the folder always exists and says why
@@ -59,7 +59,7 @@ def save_models(directory: str | Path, models: dict[str, Any], spaces: list[str]
         with atomic_path(directory / f"{space}.joblib") as tmp:
             joblib.dump(model, tmp)
     manifest = {space: {"fitted": space in models, "file": f"{space}.joblib" if space in models
-                        else None, "n_train": n_train, "n_features": space_dimension(space),
+                        else None, "n_train": n_train, "n_features": dimensions[space],
                         "estimator": json.loads(json.dumps(estimator, default=str))}
                 for space in spaces}
     write_json(directory / "manifest.json", manifest)

@@ -19,18 +19,17 @@ from meansend.errors import ArtifactError
 SPACES = ("pca", "1d", "2d", "3d")
 RELATIONS = ("inside", "ontop", "behind", "beside")
 
-# The columns of `meansend.features.FEATURES_SCHEMA` that learning reads; read_table checks
-# only these, so the featurize stage may add columns without breaking the learner.
-INPUT_SCHEMA = pa.schema([
+# The columns of `meansend.features.FEATURES_SCHEMA` that learning reads. The histograms'
+# widths follow featurize's bin counts (params `featurize`), so they are checked for shape
+# (fixed-size lists of floats) rather than width; read_table checks the others exactly.
+BASE_SCHEMA = pa.schema([
     pa.field("scene_id", pa.int64(), nullable=False),
     pa.field("success", pa.bool_(), nullable=False),
     pa.field("relation", pa.string(), nullable=False),
     pa.field("cog_distance", pa.float64(), nullable=False),
     pa.field("pca", pa.list_(pa.float64(), 18), nullable=False),
-    pa.field("hist1d", pa.list_(pa.float64(), 300), nullable=False),
-    pa.field("hist2d", pa.list_(pa.float64(), 225), nullable=False),
-    pa.field("hist3d", pa.list_(pa.float64(), 1000), nullable=False),
 ])
+HISTOGRAMS = ("hist1d", "hist2d", "hist3d")
 
 _COLUMNS = {"pca": ("pca",), "1d": ("pca", "hist1d"), "2d": ("pca", "hist2d"),
             "3d": ("pca", "hist3d")}
@@ -55,6 +54,10 @@ class FeatureSet:
     def __len__(self) -> int:
         return len(self.scene_id)
 
+    def dimension(self, space: str) -> int:
+        """Number of columns of `space`: 18, 318, 243 or 1018 with DESIGN's bins."""
+        return sum(self.blocks[c].shape[1] for c in _COLUMNS[space])
+
     def matrix(self, space: str, rows: np.ndarray | None = None) -> np.ndarray:
         """(n, D) float64 state-space matrix of `space` for `rows` (indices; all if None)."""
         blocks = [self.blocks[c] if rows is None else self.blocks[c][rows] for c in _COLUMNS[space]]
@@ -74,19 +77,22 @@ class FeatureSet:
         return index
 
 
-def space_dimension(space: str) -> int:
-    """Number of columns of `space`: 18, 318, 243 or 1018."""
-    return sum(INPUT_SCHEMA.field(c).type.list_size for c in _COLUMNS[space])
-
-
 def features_from_table(table: pa.Table, source: str = "features") -> FeatureSet:
-    """A FeatureSet from a table with the INPUT_SCHEMA columns, sorted by scene id."""
+    """A FeatureSet from a table with the BASE_SCHEMA and HISTOGRAMS columns, by scene id."""
+    for name in HISTOGRAMS:
+        index = table.schema.get_field_index(name)
+        if index < 0:
+            raise ArtifactError(f"{source}: missing column {name!r} (wrong schema)")
+        kind = table.schema.field(index).type
+        if not (pa.types.is_fixed_size_list(kind) and pa.types.is_floating(kind.value_type)):
+            raise ArtifactError(f"{source}: column {name!r} is {kind}, expected a fixed-size "
+                                "list of floats")
     scene_id = table.column("scene_id").to_numpy().astype(np.int64)
     order = np.argsort(scene_id, kind="stable")
     if len(scene_id) and np.any(np.diff(scene_id[order]) == 0):
         raise ArtifactError(f"{source}: duplicate scene ids")
     blocks = {}
-    for name in ("pca", "hist1d", "hist2d", "hist3d"):
+    for name in ("pca", *HISTOGRAMS):
         column = table.column(name).combine_chunks()
         width = column.type.list_size
         values = column.flatten().to_numpy(zero_copy_only=False).astype(np.float64)
@@ -100,5 +106,8 @@ def features_from_table(table: pa.Table, source: str = "features") -> FeatureSet
 
 
 def read_features(path: str | Path) -> FeatureSet:
-    """Read `features.parquet` (featurize's output), checked against INPUT_SCHEMA."""
-    return features_from_table(read_table(path, INPUT_SCHEMA, columns=INPUT_SCHEMA.names), str(path))
+    """Read `features.parquet` (featurize's output), checked against BASE_SCHEMA and HISTOGRAMS."""
+    columns = [*BASE_SCHEMA.names, *HISTOGRAMS]
+    table = read_table(path, BASE_SCHEMA)
+    return features_from_table(table.select([c for c in columns if c in table.column_names]),
+                               str(path))

@@ -12,8 +12,9 @@ from __future__ import annotations
 import numpy as np
 import pyarrow as pa
 
+from meansend.features import FEATURES_SCHEMA
 from meansend.learning.seeds import learning_rng
-from meansend.learning.spaces import INPUT_SCHEMA, RELATIONS
+from meansend.learning.spaces import RELATIONS
 
 RELATION_WEIGHTS = (0.2, 0.25, 0.2, 0.35)  # inside, ontop, behind, beside
 # P(success | relation), in RELATIONS order; `take` is mostly motor noise, as in the paper.
@@ -61,9 +62,9 @@ def _offset(relation: str, rng: np.random.Generator) -> np.ndarray:
 
 
 def synthetic_features(action: str, n: int, seed: int = 0) -> pa.Table:
-    """A features table of `n` scenes of `action`, with the INPUT_SCHEMA columns."""
+    """A features table of `n` scenes of `action` in featurize's FEATURES_SCHEMA."""
     probabilities = SUCCESS_GIVEN_RELATION[action]
-    rows: dict[str, list] = {name: [] for name in INPUT_SCHEMA.names}
+    rows: dict[str, list] = {name: [] for name in FEATURES_SCHEMA.names}
     for scene in range(n):
         rng = learning_rng(seed, action, "synthetic", scene)
         k = int(rng.choice(len(RELATIONS), p=RELATION_WEIGHTS))
@@ -92,9 +93,9 @@ def synthetic_features(action: str, n: int, seed: int = 0) -> pa.Table:
 
 
 def table_from_rows(rows: dict[str, list]) -> pa.Table:
-    """An INPUT_SCHEMA table from per-column lists (vectors as (D,) float64 arrays)."""
+    """A FEATURES_SCHEMA table from per-column lists (vectors as (D,) float64 arrays)."""
     arrays = []
-    for field in INPUT_SCHEMA:
+    for field in FEATURES_SCHEMA:
         values = rows[field.name]
         if pa.types.is_fixed_size_list(field.type):
             size = field.type.list_size
@@ -103,4 +104,4 @@ def table_from_rows(rows: dict[str, list]) -> pa.Table:
                           .cast(field.type))
         else:
             arrays.append(pa.array(values, type=field.type))
-    return pa.Table.from_arrays(arrays, schema=INPUT_SCHEMA)
+    return pa.Table.from_arrays(arrays, schema=FEATURES_SCHEMA)

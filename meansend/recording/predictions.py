@@ -53,7 +53,8 @@ def log_sample_predictions(directory: str | Path, action: str, features: Feature
     directory.mkdir(parents=True, exist_ok=True)
     where = dict(zip(split.column("scene_id").to_pylist(), split.column("split").to_pylist(),
                      strict=True))
-    present = [i for i in range(samples) if i in set(features.scene_id.tolist())]
+    known = set(features.scene_id.tolist())
+    present = [i for i in range(samples) if i in known]
     for scene_id in present:
         row = features.rows_of(np.array([scene_id]), "features")
         with open_recording(action, scene_id, recording_path(directory, scene_id)) as rec:

@@ -3,7 +3,8 @@
 Entity paths (CONTRACTS.md): `world/objects/{other,toy}` (the parts as boxes in the
 object's frame, static, under a Transform3D that moves on the `sim_time` timeline),
 `world/robot/<link>` (each link's collision bounds as a box, moving), `scene/relation` and
-`scene/outcome` (static TextDocuments). Metres and seconds, robot frame.
+`scene/outcome` (static TextDocuments). Metres and seconds, robot frame. The robot's links
+are drawn as their world-aligned collision bounds, enough to see where the arm went.
 """
 
 from __future__ import annotations
@@ -65,19 +66,16 @@ def log_objects(rec: rr.RecordingStream, trial: Mapping[str, Any]) -> None:
 
 def log_trace(rec: rr.RecordingStream, trace: Trace) -> None:
     """The poses of the objects and the robot links at every sampled time of the action."""
-    for link, half in zip(trace.links, trace.link_half_sizes, strict=True):
-        rec.log(f"world/robot/{link}", rr.Boxes3D(half_sizes=[half], colors=[list(ROBOT)]),
-                static=True)
     for k, t in enumerate(trace.times):
         rec.set_time("sim_time", duration=t)
         for role, poses in (("other", trace.other_poses), ("toy", trace.toy_poses)):
             pose = poses[k]
             rec.log(f"world/objects/{role}", rr.Transform3D(translation=pose[:3],
                                                             quaternion=pose[3:]))
-        for i, link in enumerate(trace.links):
-            pose = trace.robot_poses[k][i]
-            rec.log(f"world/robot/{link}", rr.Transform3D(translation=pose[:3],
-                                                          quaternion=pose[3:]))
+        for link, (lo, hi) in zip(trace.links, trace.robot_boxes[k], strict=True):
+            rec.log(f"world/robot/{link}", rr.Boxes3D(centers=[(lo + hi) / 2],
+                                                      half_sizes=[(hi - lo) / 2],
+                                                      colors=[list(ROBOT)]))
 
 
 def log_outcome(rec: rr.RecordingStream, trial: Mapping[str, Any]) -> None:

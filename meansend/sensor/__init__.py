@@ -1,4 +1,4 @@
-"""The simulated Kinect v1: pinhole geometry (`camera`), noise model (`noise`), rendering (`kinect`)."""
+"""The simulated Kinect v1: geometry (`camera`), noise model (`noise`), rendering (`kinect`)."""
 
 from meansend.sensor.camera import (
     Camera,

@@ -1,4 +1,4 @@
-"""The Kinect's pinhole geometry: intrinsics, pose, pybullet matrices, metric depth, back-projection.
+"""The Kinect's pinhole geometry: intrinsics, pose, pybullet matrices, depth, back-projection.
 
 Conventions. Pixel (u, v) is column u, row v, row 0 at the top; its centre is at integer
 coordinates, so the principal point of a W x H image is ((W - 1)/2, (H - 1)/2). The camera
@@ -83,7 +83,8 @@ def camera_from_config(cfg: CameraConfig) -> Camera:
 
 
 def look_at(position, target, up) -> CameraPose:
-    """The pose of a camera at `position` looking at `target`, image up towards `up` (robot frame)."""
+    """The pose of a camera at `position` looking at `target`, image up towards `up`
+    (robot frame, metres)."""
     position = np.asarray(position, dtype=np.float64)
     target = np.asarray(target, dtype=np.float64)
     up = np.asarray(up, dtype=np.float64)
@@ -149,7 +150,8 @@ def pixel_rays(k: Intrinsics) -> np.ndarray:
 
 
 def camera_points(depth: np.ndarray, k: Intrinsics) -> np.ndarray:
-    """(H, W, 3) float64 optical-frame points, metres, of a depth image (H, W); NaN where depth is."""
+    """(H, W, 3) float64 optical-frame points, metres, of a depth image (H, W); NaN where
+    the depth is NaN."""
     return pixel_rays(k) * np.asarray(depth, dtype=np.float64)[..., None]
 
 

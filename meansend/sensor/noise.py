@@ -182,7 +182,8 @@ def kinect_depth(depth: np.ndarray, k: Intrinsics, cfg: NoiseConfig,
     return z.astype(np.float32, copy=False)
 
 
-def noisy_colour(colour: np.ndarray, cfg: ColourNoiseConfig, rng: np.random.Generator) -> np.ndarray:
+def noisy_colour(colour: np.ndarray, cfg: ColourNoiseConfig,
+                 rng: np.random.Generator) -> np.ndarray:
     """(H, W, 3) uint8 colour plus Gaussian noise of `cfg.std` levels per channel, clipped."""
     if not cfg.enabled or cfg.std == 0.0:
         return np.asarray(colour, dtype=np.uint8)

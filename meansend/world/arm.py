@@ -47,8 +47,8 @@ class Arm:
     gripper: bool
     grasp: int | None = None
     rake: int | None = None
-    rest: list[float] = field(default_factory=list)
-    watched: tuple[int, ...] = ()
+    rest: list[float] = field(default_factory=list)  # IK null-space rest pose
+    watched: tuple[int, ...] = ()  # bodies whose contact with the arm's links counts as a hit
 
     @classmethod
     def load(cls, sim: Simulator, *, gripper: bool) -> Arm:

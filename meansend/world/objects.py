@@ -19,6 +19,10 @@ import pybullet_data
 
 from meansend.world.urdf import Part
 
+# Containers are glazed or smooth plastic: bullet multiplies the two frictions of a contact,
+# so a toy (0.6) slides in them at 0.24, out of a container tipped past about 15 degrees.
+GLAZE_FRICTION = 0.4
+
 
 @dataclass(frozen=True)
 class ObjectSpec:
@@ -47,6 +51,12 @@ class ObjectSpec:
         """(2, 3) float64, metres, object frame: the min and max corner of all parts."""
         return _parts_bounds(self.parts)
 
+    @functools.cached_property
+    def footprint(self) -> np.ndarray:
+        """(K, 3) float64, metres, object frame: points on the parts' outlines (box
+        corners, 16 points round each cylinder's rims, mesh vertices)."""
+        return np.concatenate([_part_points(p) for p in self.parts])
+
     @property
     def com(self) -> np.ndarray:
         """(3,) float64: centre of mass, taken at the bounds' centre, lowered for containers."""
@@ -73,7 +83,7 @@ def _rot(rpy) -> np.ndarray:
                      [-sp, cp * sr, cp * cr]])
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _mesh_vertices(path: str) -> np.ndarray:
     rows = [line.split()[1:4] for line in Path(path).read_text().splitlines()
             if line.startswith("v ")]
@@ -124,7 +134,8 @@ def _round_container(name, radius, height, wall, floor, mass, segments, handles=
     for k in range(handles):
         side = 1 if k == 0 else -1
         parts.append(_box(0.03, 0.02, 0.015, x=0.0, y=side * (radius + 0.012), z=height * 0.8))
-    return ObjectSpec(name, tuple(parts), mass, opening=(radius - wall,), rim=height, **kw)
+    return ObjectSpec(name, tuple(parts), mass, opening=(radius - wall,), rim=height,
+                      friction=GLAZE_FRICTION, **kw)
 
 
 def _box_container(name, sx, sy, height, wall, floor, mass, slats=1, posts=False, **kw):
@@ -143,7 +154,7 @@ def _box_container(name, sx, sy, height, wall, floor, mass, slats=1, posts=False
                 parts.append(_box(wall * 1.5, wall * 1.5, height,
                                   x=px * (sx / 2 - wall), y=py * (sy / 2 - wall)))
     return ObjectSpec(name, tuple(parts), mass, opening=(sx / 2 - wall, sy / 2 - wall),
-                      rim=height, **kw)
+                      rim=height, friction=GLAZE_FRICTION, **kw)
 
 
 def _mesh(file: str, scale: float, rpy=(math.pi / 2, 0.0, 0.0)) -> Part:

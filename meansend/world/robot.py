@@ -62,7 +62,8 @@ def _gripper_xml(colour: str, visual: bool) -> str:
         f'<child link="right_finger"/><origin xyz="0 0 {PALM_HEIGHT}" rpy="0 0 0"/>'
         f'<axis xyz="0 -1 0"/><limit lower="0" upper="{FINGER_TRAVEL}" effort="60" '
         'velocity="0.3"/></joint>',
-        f'<link name="tcp">{_TINY_INERTIAL}</link><joint name="tcp_fix" type="fixed"><parent link="gripper_base"/>'
+        f'<link name="tcp">{_TINY_INERTIAL}</link>',
+        '<joint name="tcp_fix" type="fixed"><parent link="gripper_base"/>'
         f'<child link="tcp"/><origin xyz="0 0 {PALM_HEIGHT + FINGER_LENGTH}" rpy="0 0 0"/>'
         '</joint>',
     ])
@@ -107,7 +108,8 @@ def robot_urdf(scale: float, *, gripper: bool, visual: bool) -> str:
             link.append(ET.fromstring(_TINY_INERTIAL))
     text = ET.tostring(root, encoding="unicode")
     extra = _gripper_xml(colour, visual) if gripper else (
-        f'<link name="tcp">{_TINY_INERTIAL}</link><joint name="tcp_fix" type="fixed"><parent link="link6"/>'
+        f'<link name="tcp">{_TINY_INERTIAL}</link>'
+        '<joint name="tcp_fix" type="fixed"><parent link="link6"/>'
         '<child link="tcp"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>')
     return text.replace("</robot>", extra + "</robot>")
 

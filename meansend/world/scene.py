@@ -68,7 +68,7 @@ def _local_to_world(xy: np.ndarray, centre: np.ndarray, yaw: float) -> np.ndarra
     return centre + np.array([c * xy[0] - s * xy[1], s * xy[0] + c * xy[1]])
 
 
-def _draw_layout(rng: np.random.Generator, cfg: ActionConfig, partner: str) -> str:
+def _draw_layout(rng: np.random.Generator, cfg: ActionConfig) -> str:
     w = cfg.placement
     weights = np.array([w.ontop, w.inside, w.beside, w.behind], dtype=np.float64)
     return LAYOUTS[int(rng.choice(4, p=weights / weights.sum()))]
@@ -88,7 +88,7 @@ def _beside_xy(rng, sim_cfg, avoid_xy: np.ndarray, avoid_r: float, toy_r: float)
     bearing_max = math.radians(sim_cfg.max_bearing_deg)
     xy = avoid_xy
     for _ in range(32):
-        xy = _polar(rng.uniform(sim_cfg.min_radius, sim_cfg.workspace_radius - toy_r),
+        xy = _polar(rng.uniform(sim_cfg.min_radius, sim_cfg.beside_max_radius - toy_r),
                     rng.uniform(-bearing_max, bearing_max))
         if np.linalg.norm(xy - avoid_xy) > avoid_r + toy_r + 0.02:
             break
@@ -159,8 +159,7 @@ def _place_rake(rng, sim_cfg, cfg: ActionConfig, layout: str, other: str, toy: s
         head_r = t_r + gap if cfg.head_side == "far" else t_r - gap
         lateral = rng.uniform(-0.6, 0.6) * (spec.bounds[1][1] - spec.bounds[0][1]) / 2
         yaw = bearing
-        head_xy = _polar(head_r, bearing) + _polar(lateral, bearing + math.pi / 2) \
-            - _polar(0.0, 0.0)
+        head_xy = _polar(head_r, bearing) + _polar(lateral, bearing + math.pi / 2)
         m_xy = head_xy - _polar(head, yaw)
         t_xy = _polar(t_r, bearing)
     else:
@@ -188,39 +187,78 @@ def _settle(sim: Simulator, bodies: dict[str, int]) -> tuple[bool, int]:
     return False, steps
 
 
+@dataclass(frozen=True)
+class Layout:
+    """A drawn scene before it is built: names, colours, and the dropped poses.
+
+    other_xy, toy_xy (2,) metres; yaws in radians; z: bottom height (or, for a rake, the
+    mount's height) above the table, metres.
+    """
+
+    placement: str
+    other: str
+    toy: str
+    other_colour: tuple[int, int, int]
+    toy_colour: tuple[int, int, int]
+    other_xy: np.ndarray
+    other_yaw: float
+    other_z: float
+    toy_xy: np.ndarray
+    toy_yaw: float
+    toy_z: float
+
+
+def draw_layout(rng: np.random.Generator, sim_cfg, cfg: ActionConfig) -> Layout:
+    """Every random choice of one scene attempt, from `rng`."""
+    layout = _draw_layout(rng, cfg)
+    other, toy = _draw_names(rng, cfg.partner, layout)
+    other_colour = list(palette.OTHER.values())[int(rng.integers(len(palette.OTHER)))]
+    toy_colour = list(palette.TOY.values())[int(rng.integers(len(palette.TOY)))]
+    if cfg.partner == "base":
+        placed = _place_base(rng, sim_cfg, layout, other, toy)
+    elif cfg.partner == "obstacle":
+        placed = _place_obstacle(rng, sim_cfg, layout, other, toy)
+    else:
+        placed = _place_rake(rng, sim_cfg, cfg, layout, other, toy)
+    return Layout(layout, other, toy, other_colour, toy_colour, *placed)
+
+
+def build_scene(sim: Simulator, layout: Layout, *, rake: bool, attempt: int = 1) -> Scene:
+    """Reset `sim`, build `layout` (the robot at home, or holding the rake), let it settle."""
+    bodies = sim.reset()
+    arm = Arm.load(sim, gripper=not rake)
+    bodies["robot"] = arm.body
+    if rake:
+        arm.reset_to(np.array([layout.other_xy[0], layout.other_xy[1], layout.other_z]),
+                     down(layout.other_yaw))
+        bodies["other"] = arm.attach_rake(layout.other, layout.other_colour)
+    else:
+        arm.reset_home()
+        bodies["other"] = sim.load_object(
+            layout.other, layout.other_colour,
+            (layout.other_xy[0], layout.other_xy[1], layout.other_z), yaw_quat(layout.other_yaw))
+    bodies["toy"] = sim.load_object(layout.toy, layout.toy_colour,
+                                    (layout.toy_xy[0], layout.toy_xy[1], layout.toy_z),
+                                    yaw_quat(layout.toy_yaw))
+    arm.hold()
+    settled, steps = _settle(sim, bodies)
+    o_pos, o_orn = sim.pose(bodies["other"])
+    t_pos, t_orn = sim.pose(bodies["toy"])
+    return Scene(layout.placement, layout.other, "rake" if rake else _category(layout.other),
+                 layout.toy, layout.other_colour, layout.toy_colour, o_pos, o_orn, t_pos,
+                 t_orn, arm.joint_positions(), settled, attempt, steps, bodies, arm)
+
+
+def _category(name: str) -> str:
+    return next(c for c in ("base", "obstacle", "rake") if name in CATEGORIES[c])
+
+
 def sample_scene(sim: Simulator, cfg: ActionConfig, rng: np.random.Generator) -> Scene:
-    """Draw, build and settle one scene in `sim` (reset first); see the module docstring."""
+    """Draw, build and settle one scene in `sim`; see the module docstring."""
     scene = None
     for attempt in range(1, sim.cfg.settle_attempts + 1):
-        layout = _draw_layout(rng, cfg, cfg.partner)
-        other, toy = _draw_names(rng, cfg.partner, layout)
-        other_colour = list(palette.OTHER.values())[int(rng.integers(len(palette.OTHER)))]
-        toy_colour = list(palette.TOY.values())[int(rng.integers(len(palette.TOY)))]
-        if cfg.partner == "base":
-            placed = _place_base(rng, sim.cfg, layout, other, toy)
-        elif cfg.partner == "obstacle":
-            placed = _place_obstacle(rng, sim.cfg, layout, other, toy)
-        else:
-            placed = _place_rake(rng, sim.cfg, cfg, layout, other, toy)
-        o_xy, o_yaw, o_z, t_xy, t_yaw, t_z = placed
-        bodies = sim.reset()
-        arm = Arm.load(sim, gripper=cfg.partner != "rake")
-        bodies["robot"] = arm.body
-        if cfg.partner == "rake":
-            arm.reset_to(np.array([o_xy[0], o_xy[1], o_z]), down(o_yaw))
-            bodies["other"] = arm.attach_rake(other, other_colour)
-        else:
-            arm.reset_home()
-            bodies["other"] = sim.load_object(other, other_colour, (o_xy[0], o_xy[1], o_z),
-                                              yaw_quat(o_yaw))
-        bodies["toy"] = sim.load_object(toy, toy_colour, (t_xy[0], t_xy[1], t_z),
-                                        yaw_quat(t_yaw))
-        arm.hold()
-        settled, steps = _settle(sim, bodies)
-        o_pos, o_orn = sim.pose(bodies["other"])
-        t_pos, t_orn = sim.pose(bodies["toy"])
-        scene = Scene(layout, other, cfg.partner, toy, other_colour, toy_colour, o_pos, o_orn,
-                      t_pos, t_orn, arm.joint_positions(), settled, attempt, steps, bodies, arm)
-        if settled:
+        layout = draw_layout(rng, sim.cfg, cfg)
+        scene = build_scene(sim, layout, rake=cfg.partner == "rake", attempt=attempt)
+        if scene.settled:
             break
     return scene

@@ -121,7 +121,7 @@ class Simulator:
             self._steps += 1
             self.time += self.cfg.time_step
             if self.trace is not None and self._steps % self.trace_every == 0:
-                self.trace.capture(self, self.time - self.trace.t0)
+                self.trace.capture(self)
 
     def pose(self, body: int) -> tuple[np.ndarray, np.ndarray]:
         """(3,) position in metres and (4,) quaternion (x, y, z, w) of a body's URDF frame
@@ -137,8 +137,3 @@ class Simulator:
         """Largest of the linear speed (m/s) and 0.1 m times the angular speed of a body."""
         lin, ang = self.client.getBaseVelocity(body)
         return max(float(np.linalg.norm(lin)), 0.1 * float(np.linalg.norm(ang)))
-
-    def touching(self, a: int, b: int, link_a: int | None = None) -> bool:
-        if link_a is None:
-            return bool(self.client.getContactPoints(bodyA=a, bodyB=b))
-        return bool(self.client.getContactPoints(bodyA=a, bodyB=b, linkIndexA=link_a))

@@ -1,7 +1,9 @@
 """`Trace`: the world over an action's time, sampled every few physics steps, for Rerun.
 
-Poses are (T, 7) float64: position (metres) then quaternion (x, y, z, w), robot frame;
-robot links (T, L, 7) in the order of `links`. Picklable, so workers can return it.
+Object poses are (7,) float64: position (metres) then quaternion (x, y, z, w), of the
+object's URDF frame in the robot frame; robot links are their world-aligned collision
+bounds, (L, 2, 3) float64 metres (min and max corner) in the order of `links`.
+Picklable, so workers can return it.
 """
 
 from __future__ import annotations
@@ -18,33 +20,25 @@ class Trace:
     robot: int
     other: int
     toy: int
+    t0: float = 0.0  # simulator time (s) when the action started
     times: list[float] = field(default_factory=list)
-    robot_poses: list[np.ndarray] = field(default_factory=list)
+    robot_boxes: list[np.ndarray] = field(default_factory=list)
     other_poses: list[np.ndarray] = field(default_factory=list)
     toy_poses: list[np.ndarray] = field(default_factory=list)
-    link_half_sizes: np.ndarray | None = None  # (L, 3) metres, from the links' start AABBs
-    t0: float = 0.0  # simulator time (s) when the action started
 
     @classmethod
     def start(cls, sim, scene) -> Trace:
-        links = [name for name in scene.arm.joints.links if name not in ("base", "tcp")]
-        ids = [scene.arm.joints.links[name] for name in links]
-        trace = cls(links, ids, scene.bodies["robot"], scene.bodies["other"],
-                    scene.bodies["toy"])
-        halves = []
-        for link in ids:
-            lo, hi = sim.client.getAABB(trace.robot, link)
-            halves.append((np.array(hi) - np.array(lo)) / 2)
-        trace.link_half_sizes = np.array(halves)
-        trace.t0 = sim.time
-        trace.capture(sim, 0.0)
+        """A trace of `scene` from now on (the first sample at sim_time 0)."""
+        names = [name for name in scene.arm.joints.links if name not in ("base", "tcp")]
+        trace = cls(names, [scene.arm.joints.links[n] for n in names], scene.bodies["robot"],
+                    scene.bodies["other"], scene.bodies["toy"], t0=sim.time)
+        trace.capture(sim)
         return trace
 
-    def capture(self, sim, t: float) -> None:
+    def capture(self, sim) -> None:
         c = sim.client
-        self.times.append(float(t))
-        states = c.getLinkStates(self.robot, self.link_ids, computeForwardKinematics=True)
-        self.robot_poses.append(np.array([list(s[0]) + list(s[1]) for s in states]))
+        self.times.append(float(sim.time - self.t0))
+        self.robot_boxes.append(np.array([c.getAABB(self.robot, link) for link in self.link_ids]))
         for body, out in ((self.other, self.other_poses), (self.toy, self.toy_poses)):
             pos, orn = sim.pose(body)
             out.append(np.concatenate([pos, orn]))

@@ -1,0 +1,114 @@
+"""The `featurize` stage's library: point clouds per scene in, one features row per scene out.
+
+Scenes fan out over worker processes (`meansend.parallel.map_chunks`); each row is a pure
+function of its scene's clouds, so the table is the same whatever the number of workers.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import pyarrow as pa
+
+from meansend.config.featurize import FeaturizeConfig
+from meansend.errors import ArtifactError
+from meansend.features import features_schema, relational_features
+from meansend.parallel import map_chunks
+
+log = logging.getLogger("featurize")
+
+ROLES = ("other", "toy")
+TRIALS_COLUMNS = pa.schema([
+    pa.field("scene_id", pa.int64(), nullable=False),
+    pa.field("success", pa.bool_(), nullable=False),
+    pa.field("relation", pa.string(), nullable=False),
+])
+"""The columns of `meansend.simulate.TRIALS_SCHEMA` that featurize reads."""
+
+
+@dataclass(frozen=True)
+class SceneClouds:
+    """One scene's two clouds: other (object A) and toy (object B), (N, 3) float64, metres,
+    robot frame."""
+
+    scene_id: int
+    other: np.ndarray
+    toy: np.ndarray
+
+
+def scene_clouds(points: pa.Table, source: str) -> tuple[list[SceneClouds], list[int]]:
+    """Group POINTS_SCHEMA rows by scene; (scenes with both roles, ids of scenes missing one).
+
+    Both lists are in ascending scene id. `source` names the file in errors.
+    """
+    ids = points.column("scene_id").to_numpy()
+    roles = np.asarray(points.column("role").to_numpy(zero_copy_only=False), dtype=object)
+    unknown = sorted(set(np.unique(roles)) - set(ROLES)) if len(roles) else []
+    if unknown:
+        raise ArtifactError(f"{source}: unknown role {unknown[0]!r} (expected other, toy)")
+    xyz = np.stack([points.column(c).to_numpy().astype(np.float64) for c in "xyz"], axis=1)
+    order = np.argsort(ids, kind="stable")
+    scene_ids, starts = np.unique(ids[order], return_index=True)
+    scenes, missing = [], []
+    for scene_id, rows in zip(scene_ids, np.split(order, starts[1:]), strict=True):
+        clouds = {role: xyz[rows[roles[rows] == role]] for role in ROLES}
+        if all(len(c) for c in clouds.values()):
+            scenes.append(SceneClouds(int(scene_id), clouds["other"], clouds["toy"]))
+        else:
+            missing.append(int(scene_id))
+    return scenes, missing
+
+
+def featurize(trials: pa.Table, points: pa.Table, config: FeaturizeConfig, *, workers: int,
+              points_source: str = "points") -> tuple[pa.Table, list[SceneClouds]]:
+    """The features table (`features_schema(config)`, ascending scene id) and its scenes.
+
+    trials: TRIALS_COLUMNS at least; points: POINTS_SCHEMA. A scene of `points` unknown to
+    `trials` is an ArtifactError; a scene with one role missing is skipped (and logged).
+    """
+    scenes, missing = scene_clouds(points, points_source)
+    trial_ids = trials.column("scene_id").to_numpy()
+    index = {int(s): i for i, s in enumerate(trial_ids)}
+    strays = [s.scene_id for s in scenes if s.scene_id not in index]
+    if strays:
+        raise ArtifactError(f"{points_source}: scene {strays[0]} is not in the trials table")
+    absent = len(index) - len(scenes) - len(missing)
+    if missing or absent:
+        log.info("skipped %d trials: %d without points (dropped by segment), %d with one "
+                 "object's points missing", absent + len(missing), absent, len(missing))
+    threads = max(1, (os.cpu_count() or 1) // max(1, workers))
+    rows = map_chunks(_featurize_chunk, [(s, config, threads) for s in scenes],
+                      workers=workers, desc="featurize")
+    rows_of = [index[s.scene_id] for s in scenes]
+    success = trials.column("success").to_numpy(zero_copy_only=False)[rows_of]
+    relation = trials.column("relation").to_pylist()
+    schema = features_schema(config)
+    columns = {
+        "scene_id": pa.array([s.scene_id for s in scenes], pa.int64()),
+        "success": pa.array(success.astype(bool), pa.bool_()),
+        "relation": pa.array([relation[i] for i in rows_of], pa.string()),
+        "cog_distance": pa.array([r["cog_distance"] for r in rows], pa.float64()),
+    }
+    for name in ("pca", "hist1d", "hist2d", "hist3d"):
+        field = schema.field(name)
+        flat = np.concatenate([r[name] for r in rows]) if rows else np.empty(0)
+        values = pa.array(flat.astype(field.type.value_type.to_pandas_dtype()))
+        columns[name] = pa.FixedSizeListArray.from_arrays(values, field.type.list_size)
+    return pa.Table.from_pydict(columns, schema=schema), scenes
+
+
+def _featurize_chunk(items: list[tuple[SceneClouds, FeaturizeConfig, int]]) -> list[dict]:
+    """Features of a chunk of scenes (top level: runs in worker processes)."""
+    out = []
+    for scene, config, threads in items:
+        # one worker per core already: numba's own threads would only oversubscribe them
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+        features = relational_features(scene.other, scene.toy, config)
+        pca = features["pca"]
+        features["cog_distance"] = float(np.linalg.norm(pca[9:12] - pca[0:3]))
+        out.append(features)
+    return out

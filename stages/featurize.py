@@ -1,0 +1,55 @@
+"""Stage `featurize`: PCA state and relational histograms of each scene's two point clouds."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+from pathlib import Path
+
+from meansend.artifacts import read_table, write_table
+from meansend.config import load_params, section_hash_input
+from meansend.features import pca_state
+from meansend.features_table import TRIALS_COLUMNS, featurize
+from meansend.recording import open_recording, recording_path
+from meansend.recording.pca import log_pca_box
+from meansend.segmentation import POINTS_SCHEMA
+from meansend.stage import run_stage, stage_parser
+
+log = logging.getLogger("featurize")
+
+
+def main(args: argparse.Namespace) -> None:
+    cfg = load_params(args.params)
+    cfg.action(args.action)
+    trials = read_table(args.trials, TRIALS_COLUMNS)
+    points = read_table(args.points, POINTS_SCHEMA)
+    table, scenes = featurize(trials, points, cfg.featurize, workers=args.workers,
+                              points_source=args.points)
+    write_table(args.out, table, params=section_hash_input(cfg, "featurize"),
+                metadata={"meansend.action": args.action})
+    rerun_dir = Path(args.rerun)
+    rerun_dir.mkdir(parents=True, exist_ok=True)
+    for old in rerun_dir.glob("scene-*.rrd"):
+        old.unlink()
+    samples = [s for s in scenes if s.scene_id < cfg.rerun.samples]
+    for scene in samples:
+        with open_recording(args.action, scene.scene_id,
+                            recording_path(rerun_dir, scene.scene_id)) as rec:
+            log_pca_box(rec, "other", pca_state(scene.other))
+            log_pca_box(rec, "toy", pca_state(scene.toy))
+    log.info("%s: read %d trials and %d points; wrote %d scenes' features to %s, "
+             "%d recordings to %s", args.action, trials.num_rows, points.num_rows,
+             table.num_rows, args.out, len(samples), rerun_dir)
+
+
+def parser() -> argparse.ArgumentParser:
+    p = stage_parser(__doc__)
+    p.add_argument("--trials", required=True, help="data/simulate/<a>/trials.parquet")
+    p.add_argument("--points", required=True, help="data/segment/<a>/points.parquet")
+    p.add_argument("--out", required=True, help="data/featurize/<a>/features.parquet")
+    p.add_argument("--rerun", required=True, help="reports/rerun/featurize/<a>")
+    return p
+
+
+if __name__ == "__main__":
+    run_stage(main, parser())

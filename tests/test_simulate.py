@@ -1,0 +1,105 @@
+"""The simulate stage: trials table, metrics, determinism across workers, the CLI."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+
+from meansend.artifacts import read_table, write_table
+from meansend.config.action import ACTION_SCHEMAS
+from meansend.config.simulate import SimulateConfig
+from meansend.relations import RELATIONS
+from meansend.simulate import TRIALS_SCHEMA, SimulateJob, report, simulate_trials, trials_table
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def job(action: str, **kw) -> SimulateJob:
+    program = ACTION_SCHEMAS[action]()
+    return SimulateJob(0, action, program, SimulateConfig(), **kw)
+
+
+def test_trials_table_has_the_schema_and_plausible_rows() -> None:
+    table = trials_table(simulate_trials(job("push"), 3, workers=1))
+    assert table.schema.equals(TRIALS_SCHEMA)
+    assert table.column("scene_id").to_pylist() == [0, 1, 2]
+    for row in table.to_pylist():
+        assert row["relation"] in RELATIONS
+        assert row["other_category"] == "base" and row["toy_category"] == "toy"
+        assert len(row["robot_joints"]) == 8
+        assert (row["failure"] == "none") == row["success"]
+        assert abs(sum(q * q for q in row["toy_orientation"]) - 1) < 1e-6
+
+
+def test_parquet_is_byte_identical_for_one_and_two_workers(tmp_path) -> None:
+    paths = []
+    for workers in (1, 2):
+        results = simulate_trials(job("rake-push"), 4, workers=workers, chunk_size=2)
+        path = tmp_path / f"trials-{workers}.parquet"
+        write_table(path, trials_table(results), params={"seed": 0})
+        paths.append(path)
+    assert paths[0].read_bytes() == paths[1].read_bytes()
+
+
+def test_report_counts_trials_and_successes_by_relation() -> None:
+    table = trials_table(simulate_trials(job("rake-pull"), 3, workers=1))
+    metrics = report(table)
+    assert set(metrics) == {"trials", "success_rate", "by_relation"}
+    assert metrics["trials"] == 3
+    assert set(metrics["by_relation"]) == set(RELATIONS)
+    assert sum(v["trials"] for v in metrics["by_relation"].values()) == 3
+    successes = sum(v["success"] for v in metrics["by_relation"].values())
+    assert metrics["success_rate"] == pytest.approx(successes / 3)
+
+
+def test_sample_scenes_return_a_trace_of_the_action() -> None:
+    results = simulate_trials(job("push", trace_scenes=1), 2, workers=1)
+    trace = results[0].trace
+    assert results[1].trace is None
+    assert trace is not None and len(trace.times) > 10
+    assert trace.times == sorted(trace.times)
+    assert trace.robot_boxes[0].shape == (len(trace.links), 2, 3)
+    assert trace.toy_poses[0].shape == (7,)
+
+
+BIN = Path(sys.executable).parent
+
+
+@pytest.fixture(scope="module")
+def params(tmp_path_factory) -> Path:
+    """The tiny profile with two trials per action, composed from conf/."""
+    out = tmp_path_factory.mktemp("params") / "params.yaml"
+    subprocess.run([str(BIN / "meansend"), "params", "profile=tiny", "simulate.trials=2",
+                    "rerun.samples=1", "--out", str(out)], cwd=ROOT, check=True,
+                   capture_output=True)
+    return out
+
+
+def test_stage_writes_trials_metrics_and_a_verified_recording(tmp_path, params) -> None:
+    out, rep, rerun = tmp_path / "t.parquet", tmp_path / "r.json", tmp_path / "rerun"
+    subprocess.run([sys.executable, "stages/simulate.py", "--params", str(params), "--action",
+                    "lift", "--out", str(out), "--report", str(rep), "--rerun", str(rerun),
+                    "--workers", "1"], cwd=ROOT, check=True, capture_output=True)
+    table = read_table(out, TRIALS_SCHEMA)
+    assert table.num_rows == 2
+    assert json.loads(rep.read_text())["trials"] == 2
+    assert pq.read_schema(out).metadata[b"meansend.action"] == b"lift"
+    recording = rerun / "scene-0.rrd"
+    verify = subprocess.run([str(BIN / "rerun"), "rrd", "verify",
+                             str(recording)], capture_output=True, text=True)
+    assert verify.returncode == 0, verify.stderr
+
+
+def test_stage_reports_an_unknown_action_in_one_line(tmp_path, params) -> None:
+    done = subprocess.run([sys.executable, "stages/simulate.py", "--params", str(params),
+                           "--action", "juggle", "--out", str(tmp_path / "t.parquet"),
+                           "--report", str(tmp_path / "r.json"), "--rerun",
+                           str(tmp_path / "rerun"), "--workers", "1"],
+                          cwd=ROOT, capture_output=True, text=True)
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines()[-1].startswith("error: actions.juggle")

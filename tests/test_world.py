@@ -1,0 +1,137 @@
+"""The world: objects, palette, robot reach, scene settling, and rebuilding a scene."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from meansend.config.simulate import SimulateConfig
+from meansend.world import palette, rebuild
+from meansend.world.arm import Arm
+from meansend.world.objects import CATEGORIES, OBJECTS
+from meansend.world.robot import down
+from meansend.world.scene import Layout, build_scene
+from meansend.world.simulator import Simulator
+
+
+@pytest.fixture(scope="module")
+def sim():
+    with Simulator(SimulateConfig()) as s:
+        yield s
+
+
+def test_catalogue_has_the_29_objects_of_design_in_four_categories() -> None:
+    assert len(OBJECTS) == 29
+    assert {k: len(v) for k, v in CATEGORIES.items()} == {"base": 9, "toy": 10, "obstacle": 6,
+                                                           "rake": 5}
+    assert set(CATEGORIES["base"]) & set(CATEGORIES["toy"]) == {"cup"}
+    assert set(OBJECTS) == set().union(*CATEGORIES.values())
+    for spec in OBJECTS.values():
+        assert 0.005 < spec.mass < 5.0, spec.name
+        extent = spec.bounds[1] - spec.bounds[0]
+        assert (extent > 0.01).all() and (extent < 0.6).all(), spec.name
+
+
+def test_every_object_loads_with_all_its_parts(sim) -> None:
+    """The 16-sub-shape limit of createCollisionShapeArray does not apply to URDF links."""
+    sim.reset()
+    assert max(len(spec.parts) for spec in OBJECTS.values()) > 16
+    for i, (name, spec) in enumerate(OBJECTS.items()):
+        body = sim.load_object(name, palette.OTHER["blue"], (0.2 * i, 1.0, 0.5), (0, 0, 0, 1))
+        shapes = sim.client.getCollisionShapeData(body, -1)
+        assert len(shapes) == len(spec.parts), name
+
+
+def test_palette_colours_are_distinct_and_far_from_table_floor_robot() -> None:
+    colours = np.array(list(palette.PALETTE.values()), dtype=float)
+    assert len({tuple(c) for c in colours}) == len(colours)
+    assert set(palette.OTHER).isdisjoint(palette.TOY)
+    for scenery in (palette.TABLE, palette.FLOOR, palette.ROBOT):
+        assert np.linalg.norm(colours - np.array(scenery), axis=1).min() > 100
+
+
+@pytest.mark.parametrize("target", [(0.5, 0.0, 0.05), (1.1, 0.3, 0.05), (0.3, -0.9, 0.1)])
+def test_arm_reaches_targets_across_the_workspace(sim, target) -> None:
+    sim.reset()
+    arm = Arm.load(sim, gripper=True)
+    assert arm.reset_to(target, down(0.4)) < 0.01
+
+
+def test_arm_does_not_reach_beyond_1_3_m(sim) -> None:
+    sim.reset()
+    arm = Arm.load(sim, gripper=True)
+    assert arm.reset_to((1.45, 0.0, 0.05), down(0.0)) > 0.1
+
+
+def test_driven_motion_follows_a_straight_line_to_the_target(sim) -> None:
+    sim.reset()
+    arm = Arm.load(sim, gripper=True)
+    arm.reset_home()
+    arm.hold()
+    motion = arm.move((0.7, 0.2, 0.2), down(0.3))
+    assert motion.error < 0.01 and not motion.arm_contact
+
+
+def _layout(other="bowl", toy="die", toy_xy=(0.7, 0.0), toy_z=0.09) -> Layout:
+    return Layout("inside", other, toy, palette.OTHER["green"], palette.TOY["red"],
+                  np.array([0.7, 0.0]), 0.3, 0.01, np.array(toy_xy), 0.0, toy_z)
+
+
+def test_a_dropped_toy_settles_inside_the_bowl(sim) -> None:
+    scene = build_scene(sim, _layout(), rake=False)
+    assert scene.settled
+    assert np.linalg.norm(scene.toy_position[:2] - [0.7, 0.0]) < 0.03
+    assert scene.toy_position[2] < OBJECTS["bowl"].rim
+    assert abs(scene.other_position[2]) < 0.005
+
+
+def test_rebuild_reproduces_the_settled_state_exactly(sim) -> None:
+    scene = build_scene(sim, _layout(), rake=False)
+    trial = {"other_name": "bowl", "other_category": "base", "toy_name": "die",
+             "other_color": scene.other_color, "toy_color": scene.toy_color,
+             "other_position": scene.other_position, "other_orientation": scene.other_orientation,
+             "toy_position": scene.toy_position, "toy_orientation": scene.toy_orientation,
+             "robot_joints": scene.robot_joints}
+    with Simulator(SimulateConfig(), visual=True) as fresh:
+        bodies = rebuild(fresh, trial)
+        assert set(bodies) == {"robot", "table", "floor", "other", "toy"}
+        for role in ("other", "toy"):
+            pos, orn = fresh.pose(bodies[role])
+            np.testing.assert_allclose(pos, getattr(scene, f"{role}_position"), atol=1e-9)
+            np.testing.assert_allclose(orn, getattr(scene, f"{role}_orientation"), atol=1e-9)
+        arm = Arm(fresh, bodies["robot"], scene.arm.joints, True)
+        np.testing.assert_allclose(arm.joint_positions(), scene.robot_joints, atol=1e-9)
+        colours = {s[1]: s[7] for s in fresh.client.getVisualShapeData(bodies["toy"])}
+        np.testing.assert_allclose(colours[-1][:3], np.array(scene.toy_color) / 255, atol=1e-6)
+
+
+def test_rake_scenes_hold_the_rake_at_the_flange(sim) -> None:
+    layout = Layout("behind", "T-rake", "small cube", palette.OTHER["blue"], palette.TOY["red"],
+                    np.array([0.5, 0.0]), 0.0, 0.26, np.array([0.8, 0.0]), 0.0, 0.01)
+    scene = build_scene(sim, layout, rake=True)
+    assert scene.settled
+    tcp, _ = scene.arm.tcp()
+    np.testing.assert_allclose(scene.other_position, tcp, atol=0.005)
+    assert scene.other_position[2] > 0.2
+    trial = {"other_name": "T-rake", "other_category": "rake", "toy_name": "small cube",
+             "other_color": scene.other_color, "toy_color": scene.toy_color,
+             "other_position": scene.other_position, "other_orientation": scene.other_orientation,
+             "toy_position": scene.toy_position, "toy_orientation": scene.toy_orientation,
+             "robot_joints": scene.robot_joints}
+    with Simulator(SimulateConfig()) as fresh:
+        bodies = rebuild(fresh, trial)
+        np.testing.assert_allclose(fresh.pose(bodies["other"])[0], scene.other_position,
+                                   atol=1e-9)
+        state = fresh.client.getLinkState(bodies["robot"], scene.arm.joints.tcp,
+                                          computeForwardKinematics=True)
+        np.testing.assert_allclose(state[4], tcp, atol=1e-6)
+
+
+def test_rebuild_names_the_missing_column(sim) -> None:
+    from meansend.errors import ArtifactError
+
+    with pytest.raises(ArtifactError, match="robot_joints"):
+        rebuild(sim, {"other_name": "plate", "other_category": "base", "toy_name": "die",
+                      "other_color": (1, 2, 3), "toy_color": (1, 2, 3),
+                      "other_position": (0, 0, 0), "other_orientation": (0, 0, 0, 1),
+                      "toy_position": (0, 0, 0), "toy_orientation": (0, 0, 0, 1)})
