@@ -17,6 +17,9 @@ stages:
         - meansend/actions
         - meansend/relations.py
         - meansend/simulate.py
+        - meansend/config/simulate.py
+        - meansend/config/action.py
+        - meansend/recording/world.py
       params:
         - seed
         - simulate

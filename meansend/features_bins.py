@@ -39,10 +39,13 @@ class Axis:
     def bin(self, v: np.ndarray) -> np.ndarray:
         """Bin indices (int64, same shape as `v`): the number of inner edges <= v.
 
-        Comparing with the edges, rather than flooring (v - lo) * scale, keeps the sign of
-        a value too small to change v - lo: s(-1e-18 m) lands below the edge at 0.
+        floor((v - lo) * scale) is off by one at most, next to an edge (or for a value too
+        small to change v - lo: s(-1e-18 m) belongs below the edge at 0); comparing with
+        the two edges around it settles the bin exactly.
         """
-        return np.searchsorted(self.inner_edges(), v, side="right").astype(np.int64)
+        edges = np.concatenate([[-np.inf], self.inner_edges(), [np.inf]])
+        k = np.clip(np.floor((v - self.lo) * self.scale), 0, self.n - 1).astype(np.int64)
+        return k - (v < edges[k]) + (v >= edges[k + 1])
 
     def inner_edges(self) -> np.ndarray:
         """The n - 1 inner edges in the transformed value, (n-1,) float64, ascending."""

@@ -73,18 +73,36 @@ def _disc_kernel(ax, ay, az, bx, by, bz, z_edges, radial2, chunks):
                     low = min(low, d2[i])
                     high = max(high, d2[i])
                 at_least[0] = stop - start
+                # only the edges inside the run's range of d_xy^2 need a pass over it, and
+                # four of them share one pass (one load of d2 for four comparisons)
+                first, last = nr - 1, 0
                 for k in range(nr - 1):
-                    r2 = radial2[k]
-                    # only the edges inside the run's range of d_xy^2 need a pass over it
-                    if r2 <= low:
+                    if radial2[k] <= low:
                         at_least[k + 1] = stop - start
-                    elif r2 > high:
+                    elif radial2[k] > high:
                         at_least[k + 1] = 0
                     else:
-                        count = 0
-                        for i in range(start, stop):
-                            count += d2[i] >= r2
-                        at_least[k + 1] = count
+                        first = min(first, k)
+                        last = k + 1
+                for k in range(first, last, 4):
+                    r0 = radial2[k]
+                    r1 = radial2[k + 1] if k + 1 < last else np.inf
+                    r2 = radial2[k + 2] if k + 2 < last else np.inf
+                    r3 = radial2[k + 3] if k + 3 < last else np.inf
+                    c0 = c1 = c2 = c3 = 0
+                    for i in range(start, stop):
+                        v = d2[i]
+                        c0 += v >= r0
+                        c1 += v >= r1
+                        c2 += v >= r2
+                        c3 += v >= r3
+                    at_least[k + 1] = c0
+                    if k + 1 < last:
+                        at_least[k + 2] = c1
+                    if k + 2 < last:
+                        at_least[k + 3] = c2
+                    if k + 3 < last:
+                        at_least[k + 4] = c3
                 at_least[nr] = 0
                 for k in range(nr):
                     h[k * nz + kz] += at_least[k] - at_least[k + 1]

@@ -46,8 +46,10 @@ def scene_clouds(points: pa.Table, source: str) -> tuple[list[SceneClouds], list
     Both lists are in ascending scene id. `source` names the file in errors.
     """
     ids = points.column("scene_id").to_numpy()
+    if not len(ids):
+        return [], []
     roles = np.asarray(points.column("role").to_numpy(zero_copy_only=False), dtype=object)
-    unknown = sorted(set(np.unique(roles)) - set(ROLES)) if len(roles) else []
+    unknown = sorted(set(np.unique(roles)) - set(ROLES))
     if unknown:
         raise ArtifactError(f"{source}: unknown role {unknown[0]!r} (expected other, toy)")
     xyz = np.stack([points.column(c).to_numpy().astype(np.float64) for c in "xyz"], axis=1)

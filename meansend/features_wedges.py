@@ -31,14 +31,26 @@ def sector_counts(au: np.ndarray, av: np.ndarray, bu: np.ndarray, bv: np.ndarray
     # the edges at -pi, 0 and pi must project exactly onto -v, v and -v
     cos[np.abs(cos) < 1e-12] = 0.0
     sin[np.abs(sin) < 1e-12] = 0.0
+    # with an even bin count, edge k + n/2 is edge k turned by pi: its projections are the
+    # negated ones, sorted in reverse, so half of the sorting is saved
+    rows = n // 2 + 1 if n % 2 == 0 else n + 1
+    if n % 2 == 0:
+        cos[rows:], sin[rows:] = -cos[1:rows], -sin[1:rows]
     pa = cos[:, None] * av[None, :] - sin[:, None] * au[None, :]
     pb = cos[:, None] * bv[None, :] - sin[:, None] * bu[None, :]
-    order_a = np.argsort(pa, axis=1)
-    order_b = np.argsort(pb, axis=1)
-    counts = _sweep_all(np.take_along_axis(pa, order_a, axis=1),
-                        np.take_along_axis(pb, order_b, axis=1), order_a, order_b)
+    order_a, sorted_a = _sorted_rows(pa, rows)
+    order_b, sorted_b = _sorted_rows(pb, rows)
+    counts = _sweep_all(sorted_a, sorted_b, order_a, order_b)
     _correct_near_pairs(counts, au, av, bu, bv, pa, pb, axis)
     return counts
+
+
+def _sorted_rows(p: np.ndarray, rows: int) -> tuple[np.ndarray, np.ndarray]:
+    """Argsort and sorted values of each row of p; rows past `rows` negate earlier ones."""
+    order = np.empty(p.shape, np.int64)
+    order[:rows] = np.argsort(p[:rows], axis=1)
+    order[rows:] = order[1:p.shape[0] - rows + 1][:, ::-1]
+    return order, np.take_along_axis(p, order, axis=1)
 
 
 def _correct_near_pairs(counts: np.ndarray, au: np.ndarray, av: np.ndarray, bu: np.ndarray,

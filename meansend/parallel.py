@@ -7,9 +7,10 @@ always come back in item order, so outputs do not depend on the number of worker
 
 from __future__ import annotations
 
+import itertools
 import multiprocessing
 from collections import deque
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from typing import TypeVar
 
@@ -26,28 +27,39 @@ def chunked(items: Sequence[T], chunk_size: int) -> list[list[T]]:
     return [list(items[i:i + chunk_size]) for i in range(0, len(items), chunk_size)]
 
 
-def imap_chunks(fn: Callable[[list[T]], list[R]], items: Sequence[T], *, workers: int, desc: str,
-                chunk_size: int = 8, in_flight: int = 2) -> Iterator[list[R]]:
+def _lazy_chunks(items: Iterable[T], chunk_size: int) -> Iterator[list[T]]:
+    if chunk_size < 1:
+        raise ValueError(f"chunk_size must be >= 1, got {chunk_size}")
+    iterator = iter(items)
+    while chunk := list(itertools.islice(iterator, chunk_size)):
+        yield chunk
+
+
+def imap_chunks(fn: Callable[[list[T]], list[R]], items: Iterable[T], *, workers: int, desc: str,
+                chunk_size: int = 8, in_flight: int = 2, total: int | None = None) -> Iterator[list[R]]:
     """Yield `fn(chunk)` for ordered chunks of `items`, in order, as they are ready.
 
+    `items` may be a lazy iterable (frames streamed from Parquet; give `total` for the bar).
     One pool serves the whole sequence; at most `in_flight` chunks per worker are pending, so
-    memory stays bounded however large the results (rendered frames) are. `fn` must be a
-    top-level (picklable) function taking a list and returning a list. With `workers == 1`
-    it runs in this process, which gives the same results.
+    memory stays bounded however large the inputs and results (rendered frames) are. `fn`
+    must be a top-level (picklable) function taking a list and returning a list. With
+    `workers == 1` it runs in this process, which gives the same results.
     """
-    chunks = chunked(items, chunk_size)
-    with tqdm(total=len(items), desc=desc, unit="scene", leave=False,
-              disable=None if len(items) > 1 else True) as bar:
-        if workers <= 1 or len(chunks) <= 1:
+    if total is None and isinstance(items, Sequence):
+        total = len(items)
+    chunks = _lazy_chunks(items, chunk_size)
+    with tqdm(total=total, desc=desc, unit="scene", leave=False,
+              disable=None if total is None or total > 1 else True) as bar:
+        if workers <= 1 or (total is not None and total <= chunk_size):
             for chunk in chunks:
                 result = fn(chunk)
                 bar.update(len(chunk))
                 yield result
             return
         context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(workers, len(chunks)), mp_context=context) as pool:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
             pending: deque[tuple[Future, int]] = deque()
-            todo = iter(chunks)
+            todo = chunks
             for chunk in todo:
                 pending.append((pool.submit(fn, chunk), len(chunk)))
                 if len(pending) >= workers * in_flight:
@@ -62,7 +74,7 @@ def imap_chunks(fn: Callable[[list[T]], list[R]], items: Sequence[T], *, workers
                 yield result
 
 
-def map_chunks(fn: Callable[[list[T]], list[R]], items: Sequence[T], *, workers: int, desc: str,
+def map_chunks(fn: Callable[[list[T]], list[R]], items: Iterable[T], *, workers: int, desc: str,
                chunk_size: int = 8) -> list[R]:
     """The results of `fn` over ordered chunks of `items`, concatenated in item order."""
     return [r for result in imap_chunks(fn, items, workers=workers, desc=desc,

@@ -47,9 +47,10 @@ LAYOUT = ("depth: float32 little-endian (height, width) metres, optical-frame z,
           "colour: uint8 (height, width, 3) RGB; mask: uint8 (height, width), 0 none, 1 other, "
           "2 toy; row-major, row 0 at the top")
 
-# Scenes per worker task, and so per Parquet row group (about 2.5 MB a frame at 640 x 480);
-# `imap_chunks` keeps a few chunks per worker in flight, so memory stays bounded.
+# Scenes per worker task; `imap_chunks` keeps a few chunks per worker in flight, so memory
+# stays bounded (about 2.5 MB a frame at 640 x 480). Row groups have a size of their own.
 SCENES_PER_CHUNK = 8
+FRAMES_PER_ROW_GROUP = 32
 
 
 @dataclass(frozen=True)

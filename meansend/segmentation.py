@@ -11,6 +11,7 @@ The renderer's ground-truth mask is never read here except by `iou`, for the met
 from __future__ import annotations
 
 import functools
+from collections import deque
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -22,13 +23,12 @@ from scipy import ndimage
 from meansend.artifacts import iter_batches
 from meansend.config.segment import SegmentConfig
 from meansend.errors import ArtifactError
-from meansend.parallel import map_chunks
+from meansend.parallel import imap_chunks
 from meansend.render import (
     FRAMES_SCHEMA,
     LABELS,
     ROLES,
     SCENES_PER_CHUNK,
-    SCENES_PER_PASS,
     decode_frame,
 )
 from meansend.sensor.camera import Camera, backproject, project
@@ -286,7 +286,7 @@ def segment_scene(job: SegmentJob, item: SceneInput) -> tuple[np.ndarray, list[O
 
 
 def segment_chunk(job: SegmentJob, items: list[SceneInput]) -> list[list[ObjectCloud]]:
-    """The clouds of each scene of a chunk, in order (a `map_chunks` worker)."""
+    """The clouds of each scene of a chunk, in order (an `imap_chunks` worker)."""
     return [segment_scene(job, item)[1] for item in items]
 
 
@@ -307,17 +307,21 @@ def scene_inputs(batch: pa.RecordBatch, trials: Mapping[int, Mapping[str, Any]],
 
 def segment_frames(path: str, trials: Mapping[int, Mapping[str, Any]], job: SegmentJob, *,
                    workers: int, desc: str) -> Iterator[list[tuple[SceneInput, list[ObjectCloud]]]]:
-    """(scene, clouds) of every frame of frames.parquet at `path`, in file order, a pass of
-    the worker pool at a time (so that only a pass's frames are in memory)."""
-    seen = set()
-    for batch in iter_batches(path, FRAMES_SCHEMA, batch_size=SCENES_PER_PASS):
-        items = scene_inputs(batch, trials, path)
-        first = len(seen)
-        seen.update(item.scene_id for item in items)
-        clouds = map_chunks(functools.partial(segment_chunk, job), items, workers=workers,
-                            desc=f"{desc} {first}-{len(seen) - 1} of {len(trials)}",
-                            chunk_size=SCENES_PER_CHUNK)
-        yield list(zip(items, clouds, strict=True))
+    """(scene, clouds) of every frame of frames.parquet at `path`, in file order, a chunk at a
+    time: frames stream from the file through the worker pool, so few are in memory at once."""
+    seen: set[int] = set()
+    sent: deque[SceneInput] = deque()  # the scenes in flight, in order, to pair with results
+
+    def scenes() -> Iterator[SceneInput]:
+        for batch in iter_batches(path, FRAMES_SCHEMA, batch_size=SCENES_PER_CHUNK):
+            for item in scene_inputs(batch, trials, path):
+                seen.add(item.scene_id)
+                sent.append(item)
+                yield item
+
+    for clouds in imap_chunks(functools.partial(segment_chunk, job), scenes(), workers=workers,
+                              desc=desc, chunk_size=SCENES_PER_CHUNK, total=len(trials)):
+        yield [(sent.popleft(), scene_clouds) for scene_clouds in clouds]
     unseen = sorted(set(trials) - seen)
     if unseen:
         raise ArtifactError(f"{path}: no frame of scene {unseen[0]} of the trials "

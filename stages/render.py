@@ -17,6 +17,7 @@ from meansend.render import (
     RenderJob,
     camera_metadata,
     frames_table,
+    FRAMES_PER_ROW_GROUP,
     render_frames,
 )
 from meansend.sensor import camera_from_config
@@ -37,8 +38,12 @@ def main(args: argparse.Namespace) -> None:
     missing = []
     metadata = camera_metadata(camera)
     with TableWriter(args.out, FRAMES_SCHEMA, params=params, metadata=metadata) as out:
+        pending = []  # row groups of a fixed size, so the bytes do not depend on chunking
         for frames in render_frames(trials, job, workers=args.workers):
-            out.write(frames_table(frames))
+            pending.extend(frames)
+            if len(pending) >= FRAMES_PER_ROW_GROUP:
+                out.write(frames_table(pending[:FRAMES_PER_ROW_GROUP]))
+                del pending[:FRAMES_PER_ROW_GROUP]
             missing.extend(np.isnan(f.depth).mean() for f in frames)
             for frame in frames:
                 if frame.scene_id < cfg.rerun.samples:
@@ -46,6 +51,8 @@ def main(args: argparse.Namespace) -> None:
                     with open_recording(args.action, frame.scene_id, path) as rec:
                         log_camera(rec, camera)
                         log_images(rec, frame.colour, frame.depth, frame.mask)
+        if pending:
+            out.write(frames_table(pending))
     log.info("%s: read %d trials, wrote %d frames (%d x %d, median %.1f%% without depth) to %s",
              args.action, len(trials), len(missing), camera.intrinsics.width,
              camera.intrinsics.height, 100 * float(np.median(missing)) if missing else 0.0,

@@ -163,3 +163,18 @@ def test_pca_sign_convention_and_extents_order():
     single = pca_state(np.array([[0.1, 0.2, 0.3]]))
     np.testing.assert_allclose(single.extents, 0.0)
     np.testing.assert_allclose(single.rotation @ single.rotation.T, np.eye(3), atol=1e-12)
+
+
+@pytest.mark.parametrize("config", [
+    FeaturizeConfig(bins_1d=7, bins_2d=4, bins_3d=5, d0=0.02, dmax=1.0),
+    FeaturizeConfig(bins_1d=2, bins_2d=2, bins_3d=2, smooth_sigma=0.0),
+])
+def test_other_layouts_agree_with_the_reference_too(config):
+    layout = HistogramLayout.from_config(config)
+    for name in ("random", "lattice", "far apart"):
+        a, b = clouds()[name]
+        fast, exact = fast_counts(a + 0.0, b + 0.0, layout), exact_counts(a + 0.0, b + 0.0, layout)
+        for key in KEYS:
+            np.testing.assert_array_equal(fast[key], exact[key], err_msg=f"{name} {key}")
+    out = relational_features(*clouds()["random"], config)
+    assert out["hist1d"].shape == (6 * config.bins_1d,) and out["hist3d"].shape == (config.bins_3d ** 3,)

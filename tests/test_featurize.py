@@ -15,8 +15,10 @@ import pytest
 from meansend.artifacts import read_table, write_table, write_text
 from meansend.config.compose import compose_params
 from meansend.config.featurize import FeaturizeConfig
+from meansend.errors import ArtifactError
 from meansend.features import FEATURES_SCHEMA, relational_features
 from meansend.features_synthetic import RELATIONS, synthetic_scene
+from meansend.features_table import featurize
 from meansend.segmentation import POINTS_SCHEMA
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -115,3 +117,14 @@ def test_a_scene_unknown_to_the_trials_is_a_one_line_error(tmp_path, tiny_params
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1] == f"error: {points}: scene 2 is not in the trials table"
     assert not (tmp_path / "f.parquet").exists()
+
+
+def test_unknown_roles_and_empty_inputs(tmp_path):
+    trials, points = write_inputs(tmp_path, scenes(2))
+    trials, points = pq.read_table(trials), pq.read_table(points)
+    roles = points.column("role").to_pylist()
+    renamed = points.set_column(1, "role", pa.array(["base"] + roles[1:]))
+    with pytest.raises(ArtifactError, match=r"points: unknown role 'base' \(expected other, toy\)"):
+        featurize(trials, renamed, FeaturizeConfig(), workers=1)
+    table, kept = featurize(trials, points.slice(0, 0), FeaturizeConfig(), workers=1)
+    assert table.num_rows == 0 and kept == [] and table.schema.equals(FEATURES_SCHEMA)

@@ -103,3 +103,19 @@ def test_stage_reports_an_unknown_action_in_one_line(tmp_path, params) -> None:
                           cwd=ROOT, capture_output=True, text=True)
     assert done.returncode == 2
     assert done.stderr.strip().splitlines()[-1].startswith("error: actions.juggle")
+
+
+@pytest.mark.parametrize(("section", "data", "key"), [
+    ("simulate", {"beside_max_radius": 2.5}, "simulate.beside_max_radius"),
+    ("simulate", {"min_radius": 1.3}, "simulate.min_radius"),
+    ("pull", {"program": "pull", "drag_distance": -0.1}, "actions.pull.drag_distance"),
+    ("rake-pull", {"program": "rake-pull", "head_side": "left"}, "actions.rake-pull.head_side"),
+])
+def test_bad_simulate_params_name_their_key(section, data, key) -> None:
+    from meansend.config import to_dataclass
+    from meansend.errors import ConfigError
+
+    schema = SimulateConfig if section == "simulate" else ACTION_SCHEMAS[section]
+    where = "simulate" if section == "simulate" else f"actions.{section}"
+    with pytest.raises(ConfigError, match=f"^{key}: "):
+        to_dataclass(schema, data, where)

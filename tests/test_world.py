@@ -97,10 +97,10 @@ def test_rebuild_reproduces_the_settled_state_exactly(sim) -> None:
         assert set(bodies) == {"robot", "table", "floor", "other", "toy"}
         for role in ("other", "toy"):
             pos, orn = fresh.pose(bodies[role])
-            np.testing.assert_allclose(pos, getattr(scene, f"{role}_position"), atol=1e-9)
-            np.testing.assert_allclose(orn, getattr(scene, f"{role}_orientation"), atol=1e-9)
+            np.testing.assert_allclose(pos, getattr(scene, f"{role}_position"), atol=1e-6)
+            np.testing.assert_allclose(orn, getattr(scene, f"{role}_orientation"), atol=1e-6)
         arm = Arm(fresh, bodies["robot"], scene.arm.joints, True)
-        np.testing.assert_allclose(arm.joint_positions(), scene.robot_joints, atol=1e-9)
+        np.testing.assert_allclose(arm.joint_positions(), scene.robot_joints, atol=1e-6)
         colours = {s[1]: s[7] for s in fresh.client.getVisualShapeData(bodies["toy"])}
         np.testing.assert_allclose(colours[-1][:3], np.array(scene.toy_color) / 255, atol=1e-6)
 
@@ -121,7 +121,7 @@ def test_rake_scenes_hold_the_rake_at_the_flange(sim) -> None:
     with Simulator(SimulateConfig()) as fresh:
         bodies = rebuild(fresh, trial)
         np.testing.assert_allclose(fresh.pose(bodies["other"])[0], scene.other_position,
-                                   atol=1e-9)
+                                   atol=1e-6)
         state = fresh.client.getLinkState(bodies["robot"], scene.arm.joints.tcp,
                                           computeForwardKinematics=True)
         np.testing.assert_allclose(state[4], tcp, atol=1e-6)

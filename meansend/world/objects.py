@@ -167,8 +167,8 @@ def _mesh(file: str, scale: float, rpy=(math.pi / 2, 0.0, 0.0)) -> Part:
 
 
 def _prism(side: float, length: float) -> tuple[Part, ...]:
-    """A triangular prism lying on a rectangular face, as three boxes would leave gaps: use
-    a box base and a ridge rotated 45 degrees, clipped by the base (a convex-enough toy)."""
+    """A triangular prism lying on a face, ridge up, along y: a flat box and, on it, a box
+    turned 45 degrees about y whose lower half sinks into the flat one (no mesh file)."""
     h = side * math.sqrt(3) / 2
     ridge = side / math.sqrt(2)
     return (_box(side, length, h * 0.35),
