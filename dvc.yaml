@@ -100,6 +100,15 @@ stages:
       deps:
         - stages/featurize.py
         - meansend/features.py
+        - meansend/features_bins.py
+        - meansend/features_bitsets.py
+        - meansend/features_exact.py
+        - meansend/features_fast.py
+        - meansend/features_slabs.py
+        - meansend/features_table.py
+        - meansend/features_wedges.py
+        - meansend/config/featurize.py
+        - meansend/recording/pca.py
         - ${paths.simulate}/${key}/trials.parquet
         - ${paths.segment}/${key}/points.parquet
       params:

@@ -38,19 +38,17 @@ def sector_counts(au: np.ndarray, av: np.ndarray, bu: np.ndarray, bv: np.ndarray
         cos[rows:], sin[rows:] = -cos[1:rows], -sin[1:rows]
     pa = cos[:, None] * av[None, :] - sin[:, None] * au[None, :]
     pb = cos[:, None] * bv[None, :] - sin[:, None] * bu[None, :]
-    order_a, sorted_a = _sorted_rows(pa, rows)
-    order_b, sorted_b = _sorted_rows(pb, rows)
-    counts = _sweep_all(sorted_a, sorted_b, order_a, order_b)
+    counts = _sweep_all(pa, pb, _sorted_rows(pa, rows), _sorted_rows(pb, rows))
     _correct_near_pairs(counts, au, av, bu, bv, pa, pb, axis)
     return counts
 
 
-def _sorted_rows(p: np.ndarray, rows: int) -> tuple[np.ndarray, np.ndarray]:
-    """Argsort and sorted values of each row of p; rows past `rows` negate earlier ones."""
+def _sorted_rows(p: np.ndarray, rows: int) -> np.ndarray:
+    """The argsort of each row of p; rows past `rows` negate earlier ones (reversed order)."""
     order = np.empty(p.shape, np.int64)
     order[:rows] = np.argsort(p[:rows], axis=1)
     order[rows:] = order[1:p.shape[0] - rows + 1][:, ::-1]
-    return order, np.take_along_axis(p, order, axis=1)
+    return order
 
 
 def _correct_near_pairs(counts: np.ndarray, au: np.ndarray, av: np.ndarray, bu: np.ndarray,
@@ -83,14 +81,15 @@ def _correct_near_pairs(counts: np.ndarray, au: np.ndarray, av: np.ndarray, bu: 
 
 
 @numba.njit(parallel=True, cache=True)
-def _sweep_all(sorted_a, sorted_b, order_a, order_b):
-    """Sector counts from each edge's projections of a and b, sorted, with their orders."""
-    n = sorted_a.shape[0] - 1
+def _sweep_all(pa, pb, order_a, order_b):
+    """Sector counts from each edge's projections (rows) of a and b and their argsorts."""
+    n = pa.shape[0] - 1
     out = np.zeros(n, np.int64)
     for k in numba.prange(n):
         # sector 0 starts at -pi exclusive, the last ends at +pi inclusive (atan2's +pi)
-        out[k] = _wedge(sorted_a[k], sorted_b[k], order_a[k], order_b[k], sorted_a[k + 1],
-                        sorted_b[k + 1], order_a[k + 1], order_b[k + 1], k == 0, k == n - 1)
+        out[k] = _wedge(pa[k][order_a[k]], pb[k][order_b[k]], order_a[k], order_b[k],
+                        pa[k + 1][order_a[k + 1]], pb[k + 1][order_b[k + 1]], order_a[k + 1],
+                        order_b[k + 1], k == 0, k == n - 1)
     return out
 
 

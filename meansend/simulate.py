@@ -65,7 +65,9 @@ robot_joints: every movable joint in pybullet order (radians; the gripper's fing
 metres) after settling; tool_*: the tcp (gripper fingertips or rake mount) where the
 motion's stroke starts; displacements: final minus initial position; toy_rise: metres;
 failure: "none" on success, else unsettled, fell, unreachable, collision, missed_grasp,
-blocked or no_effect; settle_attempts: how often the scene was drawn until it settled."""
+blocked or no_effect; settle_attempts: how often the scene was drawn until it settled;
+placement: the layout the sampler drew (ontop, inside, beside, behind, or near: a beside
+draw right next to the other object), which `relation` need not equal."""
 
 
 @dataclass(frozen=True)

@@ -4,7 +4,13 @@ defaults:
   - _self_
 program: push
 partner: base
-placement: {ontop: 0.35, inside: 0.15, beside: 0.5, behind: 0.0}
+placement:            # mixture weights of the scene layouts (normalised)
+  ontop: 0.35
+  inside: 0.15
+  beside: 0.5
+  behind: 0.0
+  near: 0.5           # share of beside draws that put the toy right next to the base ...
+  near_gap: 0.08      # ... its footprint at most this far (m) from the other's
 wait_steps: 60
 push_distance: 0.25
 success_distance: 0.15 # the toy moved at least this far away from the robot

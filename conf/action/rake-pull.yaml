@@ -4,7 +4,13 @@ defaults:
   - _self_
 program: rake-pull
 partner: rake
-placement: {ontop: 0.0, inside: 0.0, beside: 0.5, behind: 0.5}
+placement:            # mixture weights of the scene layouts (normalised)
+  ontop: 0.0
+  inside: 0.0
+  beside: 0.5
+  behind: 0.5
+  near: 0.5           # share of beside draws that put the toy right next to the rake's head ...
+  near_gap: 0.08      # ... its footprint at most this far (m) from the other's
 wait_steps: 60
 hold_height: 0.12     # the rake's tines this far above the table in the scene
 head_side: far        # `behind` scenes put the head beyond the toy

@@ -4,7 +4,13 @@ defaults:
   - _self_
 program: take
 partner: base
-placement: {ontop: 0.3, inside: 0.3, beside: 0.4, behind: 0.0}
+placement:            # mixture weights of the scene layouts (normalised)
+  ontop: 0.3
+  inside: 0.3
+  beside: 0.4
+  behind: 0.0
+  near: 0.5           # share of beside draws that put the toy right next to the base ...
+  near_gap: 0.08      # ... its footprint at most this far (m) from the other's
 wait_steps: 60
 grip_depth: 0.04
 min_tool_height: 0.008

@@ -25,18 +25,27 @@ class PlacementConfig:
     beside: anywhere else in the workspace; behind: the toy behind the other object as seen
     from the robot (obstacles between robot and toy, rake heads next to the toy on the side
     the stroke works from).
+    near: the share of `beside` draws that put the toy right next to the other object (a
+    rake's head): at a random bearing about it, its footprint a gap uniform in
+    [0, near_gap] metres clear of the other's. Their centroid distances overlap those of
+    `ontop` and `inside` scenes, so that balancing by COG distance can match outcomes; what
+    the physics then does to such a toy decides its label, as for every scene.
     """
 
     ontop: float = 0.0
     inside: float = 0.0
     beside: float = 1.0
     behind: float = 0.0
+    near: float = 0.5
+    near_gap: float = 0.08
 
     def __post_init__(self) -> None:
         for name in ("ontop", "inside", "beside", "behind"):
             non_negative(getattr(self, name), name)
         require(self.ontop + self.inside + self.beside + self.behind > 0, "ontop",
                 "placement weights must not all be zero")
+        fraction(self.near, "near")
+        non_negative(self.near_gap, "near_gap")
 
 
 @dataclass

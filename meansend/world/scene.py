@@ -6,11 +6,16 @@ settled initial state with the live body ids. A scene whose settling fails (an o
 off the table, or still moves after `settle_max_steps`) is drawn again from the same
 generator, so the outcome is deterministic; after `settle_attempts` the last attempt is
 returned with `settled=False`.
+A share of the `beside` draws (`placement.near`) puts the toy right next to the other
+object instead of anywhere, recorded as placement "near": without them almost every toy
+that an action leaves behind would lie far from the other object, and every toy it moves
+near it, so that the distance alone would tell the outcome.
 Positions (3,) float64 metres and quaternions (x, y, z, w) in the robot frame.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -24,7 +29,9 @@ from meansend.world.robot import down
 from meansend.world.simulator import Simulator
 
 LAYOUTS = ("ontop", "inside", "beside", "behind")
+NEAR = "near"  # the placement recorded for a `beside` draw right next to the other object
 SETTLE_CHUNK = 12
+ROBOT_CLEARANCE = 0.3  # metres: a toy placed `near` keeps its centre this far from the base
 
 
 @dataclass
@@ -95,7 +102,41 @@ def _beside_xy(rng, sim_cfg, avoid_xy: np.ndarray, avoid_r: float, toy_r: float)
     return xy
 
 
-def _place_base(rng, sim_cfg, layout: str, other: str, toy: str):
+def outline_xy(name: str, xy: np.ndarray, yaw: float, *, head: bool = False) -> np.ndarray:
+    """(K, 2) metres, robot frame: the footprint's outline points of object `name` with its
+    frame at `xy`, turned by `yaw`; `head`: only a rake's head (the last 3 cm of handle on)."""
+    points = OBJECTS[name].footprint
+    if head:
+        points = points[points[:, 0] >= OBJECTS[name].head_x - 0.03]
+    c, s = math.cos(yaw), math.sin(yaw)
+    return points[:, :2] @ np.array([[c, s], [-s, c]]) + xy
+
+
+def _near_xy(rng, sim_cfg, cfg: ActionConfig, outline: np.ndarray, toy: str, toy_yaw: float,
+             fallback) -> np.ndarray:
+    """A toy position right next to `outline` (K, 2): at a random bearing about its centre,
+    the toy's footprint a gap uniform in [0, near_gap] beyond the outline along that bearing.
+
+    Along the bearing u the outline reaches h_o = max(p . u) from its centre and the toy
+    max(q . -u) from its own, so a line across u separates them by at least the gap.
+    Positions off the workspace or too near the robot's base are drawn again; `fallback()`
+    gives a `beside` position if none fits.
+    """
+    centre = (outline.min(axis=0) + outline.max(axis=0)) / 2
+    toy_outline = outline_xy(toy, np.zeros(2), toy_yaw)
+    toy_r = float(np.linalg.norm(toy_outline, axis=1).max())
+    for _ in range(32):
+        u = _polar(1.0, rng.uniform(-math.pi, math.pi))
+        r = ((outline - centre) @ u).max() + (toy_outline @ -u).max() \
+            + rng.uniform(0.0, cfg.placement.near_gap)
+        xy = centre + r * u
+        radius = float(np.linalg.norm(xy))
+        if xy[0] >= 0.0 and ROBOT_CLEARANCE <= radius <= sim_cfg.beside_max_radius - toy_r:
+            return xy
+    return fallback()
+
+
+def _place_base(rng, sim_cfg, cfg: ActionConfig, layout: str, other: str, toy: str):
     """Poses (xy, yaw, bottom z) of a base and its toy for the drawn layout."""
     bearing_max = math.radians(sim_cfg.max_bearing_deg)
     o_xy = _polar(rng.uniform(sim_cfg.min_radius, sim_cfg.max_radius),
@@ -119,12 +160,15 @@ def _place_base(rng, sim_cfg, layout: str, other: str, toy: str):
         t_xy = _polar(r, bearing + rng.uniform(-0.5, 0.5) * footprint_radius(other) / r)
         t_z = sim_cfg.drop_height
     else:
-        t_xy = _beside_xy(rng, sim_cfg, o_xy, footprint_radius(other), footprint_radius(toy))
+        beside = functools.partial(_beside_xy, rng, sim_cfg, o_xy, footprint_radius(other),
+                                   footprint_radius(toy))
+        t_xy = (_near_xy(rng, sim_cfg, cfg, outline_xy(other, o_xy, o_yaw), toy, t_yaw, beside)
+                if layout == NEAR else beside())
         t_z = sim_cfg.drop_height
     return o_xy, o_yaw, sim_cfg.drop_height, t_xy, t_yaw, t_z
 
 
-def _place_obstacle(rng, sim_cfg, layout: str, other: str, toy: str):
+def _place_obstacle(rng, sim_cfg, cfg: ActionConfig, layout: str, other: str, toy: str):
     """`behind`: the obstacle across the straight path from the robot to the toy."""
     bearing_max = math.radians(sim_cfg.max_bearing_deg)
     t_yaw = rng.uniform(-math.pi, math.pi)
@@ -140,7 +184,10 @@ def _place_obstacle(rng, sim_cfg, layout: str, other: str, toy: str):
         o_xy = _polar(rng.uniform(sim_cfg.min_radius, sim_cfg.max_radius),
                       rng.uniform(-bearing_max, bearing_max))
         o_yaw = rng.uniform(-math.pi, math.pi)
-        t_xy = _beside_xy(rng, sim_cfg, o_xy, footprint_radius(other), footprint_radius(toy))
+        beside = functools.partial(_beside_xy, rng, sim_cfg, o_xy, footprint_radius(other),
+                                   footprint_radius(toy))
+        t_xy = (_near_xy(rng, sim_cfg, cfg, outline_xy(other, o_xy, o_yaw), toy, t_yaw, beside)
+                if layout == NEAR else beside())
     return o_xy, o_yaw, sim_cfg.drop_height, t_xy, t_yaw, sim_cfg.drop_height
 
 
@@ -167,7 +214,11 @@ def _place_rake(rng, sim_cfg, cfg: ActionConfig, layout: str, other: str, toy: s
                       rng.uniform(-bearing_max, bearing_max))
         yaw = math.atan2(m_xy[1], m_xy[0]) + rng.uniform(-0.2, 0.2)
         centre = m_xy + _polar(head / 2, yaw)
-        t_xy = _beside_xy(rng, sim_cfg, centre, head / 2 + 0.1, footprint_radius(toy))
+        beside = functools.partial(_beside_xy, rng, sim_cfg, centre, head / 2 + 0.1,
+                                   footprint_radius(toy))
+        # the tines are what touches a toy: `near` places it next to the head
+        t_xy = (_near_xy(rng, sim_cfg, cfg, outline_xy(other, m_xy, yaw, head=True), toy, t_yaw,
+                         beside) if layout == NEAR else beside())
     return m_xy, yaw, mount_z, t_xy, t_yaw, sim_cfg.drop_height
 
 
@@ -195,7 +246,7 @@ class Layout:
     mount's height) above the table, metres.
     """
 
-    placement: str
+    placement: str  # a name of LAYOUTS, or NEAR for a `beside` draw next to the other object
     other: str
     toy: str
     other_colour: tuple[int, int, int]
@@ -211,13 +262,15 @@ class Layout:
 def draw_layout(rng: np.random.Generator, sim_cfg, cfg: ActionConfig) -> Layout:
     """Every random choice of one scene attempt, from `rng`."""
     layout = _draw_layout(rng, cfg)
+    if layout == "beside" and rng.random() < cfg.placement.near:
+        layout = NEAR
     other, toy = _draw_names(rng, cfg.partner, layout)
     other_colour = list(palette.OTHER.values())[int(rng.integers(len(palette.OTHER)))]
     toy_colour = list(palette.TOY.values())[int(rng.integers(len(palette.TOY)))]
     if cfg.partner == "base":
-        placed = _place_base(rng, sim_cfg, layout, other, toy)
+        placed = _place_base(rng, sim_cfg, cfg, layout, other, toy)
     elif cfg.partner == "obstacle":
-        placed = _place_obstacle(rng, sim_cfg, layout, other, toy)
+        placed = _place_obstacle(rng, sim_cfg, cfg, layout, other, toy)
     else:
         placed = _place_rake(rng, sim_cfg, cfg, layout, other, toy)
     return Layout(layout, other, toy, other_colour, toy_colour, *placed)

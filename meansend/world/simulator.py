@@ -14,6 +14,7 @@ import logging
 import shutil
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pybullet
@@ -24,6 +25,9 @@ from meansend.world import palette
 from meansend.world.objects import OBJECTS
 from meansend.world.robot import RobotJoints, robot_urdf
 from meansend.world.urdf import object_urdf
+
+if TYPE_CHECKING:
+    from meansend.world.rebuild import Scenery
 
 log = logging.getLogger(__name__)
 
@@ -50,6 +54,7 @@ class Simulator:
         self.trace_every = 8
         self._steps = 0
         self._com: dict[int, np.ndarray] = {}  # body -> centre of mass in its URDF frame
+        self.scenery: Scenery | None = None  # what the last `rebuild` built, for the next
 
     def __enter__(self) -> Simulator:
         self.client = BulletClient(connection_mode=pybullet.DIRECT)
@@ -69,6 +74,7 @@ class Simulator:
         c = self.client
         c.resetSimulation()
         self._com.clear()
+        self.scenery = None
         c.setPhysicsEngineParameter(fixedTimeStep=self.cfg.time_step,
                                     deterministicOverlappingPairs=1,
                                     numSolverIterations=self.cfg.solver_iterations,
@@ -114,6 +120,10 @@ class Simulator:
                                     tuple(map(float, orientation)))
         self._com[body] = spec.com
         return body
+
+    def remove_body(self, body: int) -> None:
+        self.client.removeBody(body)
+        self._com.pop(body, None)
 
     def step(self, n: int = 1) -> None:
         for _ in range(n):
