@@ -52,8 +52,8 @@ def snapshot(sim: Simulator, bodies: dict[str, int]) -> dict:
         poses += [c.getLinkState(body, j, computeForwardKinematics=True)[4:6]
                   for j in range(c.getNumJoints(body))]
         shapes = [s[1:] for s in c.getVisualShapeData(body)]  # without the body id
-        links[name] = (poses, shapes, [s[:2] for s in c.getJointStates(
-            body, list(range(c.getNumJoints(body))))])
+        joints = c.getJointStates(body, list(range(c.getNumJoints(body)))) or []
+        links[name] = (poses, shapes, [s[:2] for s in joints])
     return {"rgba": np.asarray(rgba, dtype=np.uint8).tobytes(),
             "depth": np.asarray(depth, dtype=np.float32).tobytes(),
             "roles": role.tobytes(), "links": links, "bodies": c.getNumBodies()}
@@ -82,11 +82,12 @@ def test_repeated_rebuilds_equal_fresh_ones_byte_for_byte(fresh) -> None:
 def test_rebuild_keeps_the_robot_only_while_the_world_is_untouched() -> None:
     with Simulator(SimulateConfig(), visual=True) as sim:
         first = rebuild(sim, TRIALS[0])
+        scenery = sim.scenery
         second = rebuild(sim, TRIALS[1])
         assert second["robot"] == first["robot"] and second["table"] == first["table"]
-        assert sim.client.getNumBodies() == 5
-        rake = rebuild(sim, TRIALS[2])  # the rake robot has no gripper: a new world
-        assert sim.client.getNumJoints(rake["robot"]) < sim.client.getNumJoints(first["robot"])
+        assert sim.client.getNumBodies() == 5 and sim.scenery.joints is scenery.joints
+        rebuild(sim, TRIALS[2])  # the rake robot has no gripper: a new world
+        assert not sim.scenery.gripper and sim.scenery.joints.fingers == ()
         sim.load_object("die", palette.TOY["red"], (0.5, 0.5, 0.0), (0, 0, 0, 1))
         again = rebuild(sim, TRIALS[3])  # a stray body: built from nothing
         assert sim.client.getNumBodies() == 5 and set(again) == set(first)

@@ -11,6 +11,7 @@ placement:            # mixture weights of the scene layouts (normalised)
   behind: 0.0
   near: 0.5           # share of beside draws that put the toy right next to the base ...
   near_gap: 0.08      # ... its footprint at most this far (m) from the other's
+  spread: 0.9         # ontop/inside toys land within this share of the room left on top (in it)
 wait_steps: 60         # physics steps after the motion, before measuring
 drag_distance: 0.25    # metres
 success_distance: 0.15 # the toy moved at least this far towards the robot

@@ -9,7 +9,7 @@ placement:            # mixture weights of the scene layouts (normalised)
   inside: 0.0
   beside: 0.5
   behind: 0.5
-  near: 0.5           # share of beside draws that put the toy right next to the rake's head ...
+  near: 0.8           # share of beside draws that put the toy right next to the rake's head ...
   near_gap: 0.08      # ... its footprint at most this far (m) from the other's
 wait_steps: 60
 hold_height: 0.12     # the rake's tines this far above the table in the scene

@@ -30,6 +30,9 @@ class PlacementConfig:
     [0, near_gap] metres clear of the other's. Their centroid distances overlap those of
     `ontop` and `inside` scenes, so that balancing by COG distance can match outcomes; what
     the physics then does to such a toy decides its label, as for every scene.
+    spread: `ontop` and `inside` toys are dropped at an offset from the top's (the
+    opening's) centre uniform within this share of the room it leaves them (its half
+    extents less the toy's footprint radius), so that some land near its edge.
     """
 
     ontop: float = 0.0
@@ -38,6 +41,7 @@ class PlacementConfig:
     behind: float = 0.0
     near: float = 0.5
     near_gap: float = 0.08
+    spread: float = 0.9
 
     def __post_init__(self) -> None:
         for name in ("ontop", "inside", "beside", "behind"):
@@ -45,6 +49,7 @@ class PlacementConfig:
         require(self.ontop + self.inside + self.beside + self.behind > 0, "ontop",
                 "placement weights must not all be zero")
         fraction(self.near, "near")
+        fraction(self.spread, "spread")
         non_negative(self.near_gap, "near_gap")
 
 

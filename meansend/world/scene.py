@@ -145,13 +145,16 @@ def _place_base(rng, sim_cfg, cfg: ActionConfig, layout: str, other: str, toy: s
     t_yaw = rng.uniform(-math.pi, math.pi)
     spec = OBJECTS[other]
     lo, hi = spec.bounds
+    spread = cfg.placement.spread
     if layout == "inside" and spec.container:
-        span = np.array(spec.opening * 2)[:2] if len(spec.opening) == 1 else np.array(spec.opening)
-        t_xy = _local_to_world(rng.uniform(-0.4, 0.4, 2) * span, o_xy, o_yaw)
+        half = np.array(spec.opening * 2)[:2] if len(spec.opening) == 1 else np.array(spec.opening)
+        room = np.maximum(half - footprint_radius(toy), 0.0)
+        t_xy = _local_to_world(rng.uniform(-spread, spread, 2) * room, o_xy, o_yaw)
         t_z = spec.rim + sim_cfg.drop_height
     elif layout in ("ontop", "inside"):
-        t_xy = _local_to_world(rng.uniform(-0.5, 0.5, 2) * (hi[:2] - lo[:2]) / 2
-                               + (lo[:2] + hi[:2]) / 2, o_xy, o_yaw)
+        room = np.maximum((hi[:2] - lo[:2]) / 2 - footprint_radius(toy), 0.0)
+        t_xy = _local_to_world(rng.uniform(-spread, spread, 2) * room + (lo[:2] + hi[:2]) / 2,
+                               o_xy, o_yaw)
         t_z = hi[2] + sim_cfg.drop_height
     elif layout == "behind":
         bearing = math.atan2(o_xy[1], o_xy[0])
