@@ -99,14 +99,7 @@ stages:
         --rerun ${paths.rerun}/featurize/${key}
       deps:
         - stages/featurize.py
-        - meansend/features.py
-        - meansend/features_bins.py
-        - meansend/features_bitsets.py
-        - meansend/features_exact.py
-        - meansend/features_fast.py
-        - meansend/features_slabs.py
-        - meansend/features_table.py
-        - meansend/features_wedges.py
+        - meansend/features
         - meansend/config/featurize.py
         - meansend/recording/pca.py
         - ${paths.simulate}/${key}/trials.parquet

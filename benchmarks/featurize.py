@@ -17,7 +17,7 @@ import numpy as np
 
 from meansend.config.featurize import FeaturizeConfig
 from meansend.features import relational_features
-from meansend.features_synthetic import synthetic_scene
+from meansend.features.synthetic import synthetic_scene
 
 
 def clouds(name: str, n: int) -> tuple[np.ndarray, np.ndarray]:

@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/relations.py [--scenes 150] [--folds 5] [--points 600]
     .venv/bin/python benchmarks/relations.py --real TRIALS POINTS [--real TRIALS POINTS ...]
 
-Generates `--scenes` scenes per relation (`meansend.features_synthetic`: a toy in an open
+Generates `--scenes` scenes per relation (`meansend.features.synthetic`: a toy in an open
 container, on a plate, board or box, or beside one on the table; sampled surfaces with 2 mm
 noise), or reads the simulated, segmented scenes of `--real` (trials.parquet and
 points.parquet pairs, their `inside`, `ontop` and `beside` scenes), computes
@@ -22,8 +22,8 @@ from tqdm import tqdm
 
 from meansend.artifacts import read_table
 from meansend.features import relational_features
-from meansend.features_synthetic import RELATIONS, synthetic_scene
-from meansend.features_table import TRIALS_COLUMNS, scene_clouds
+from meansend.features.synthetic import RELATIONS, synthetic_scene
+from meansend.features.table import TRIALS_COLUMNS, scene_clouds
 from meansend.segmentation import POINTS_SCHEMA
 
 

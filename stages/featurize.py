@@ -9,7 +9,7 @@ from pathlib import Path
 from meansend.artifacts import read_table, write_table
 from meansend.config import load_params, section_hash_input
 from meansend.features import pca_state
-from meansend.features_table import TRIALS_COLUMNS, featurize
+from meansend.features.table import TRIALS_COLUMNS, featurize
 from meansend.recording import open_recording, recording_path
 from meansend.recording.pca import log_pca_box
 from meansend.segmentation import POINTS_SCHEMA

@@ -13,11 +13,11 @@ from meansend.config import load_params, section_hash_input
 from meansend.recording import open_recording, recording_path
 from meansend.recording.camera import clear_layer, log_camera, log_images
 from meansend.render import (
+    FRAMES_PER_ROW_GROUP,
     FRAMES_SCHEMA,
     RenderJob,
     camera_metadata,
     frames_table,
-    FRAMES_PER_ROW_GROUP,
     render_frames,
 )
 from meansend.sensor import camera_from_config

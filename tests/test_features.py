@@ -10,10 +10,10 @@ import pytest
 from meansend.config import ConfigError
 from meansend.config.featurize import FeaturizeConfig
 from meansend.features import FeatureError, pca_state, relational_features
-from meansend.features_bins import HistogramLayout
-from meansend.features_exact import exact_counts
-from meansend.features_fast import fast_counts
-from meansend.features_synthetic import synthetic_scene
+from meansend.features.bins import HistogramLayout
+from meansend.features.exact import exact_counts
+from meansend.features.fast import fast_counts
+from meansend.features.synthetic import synthetic_scene
 
 LAYOUT = HistogramLayout.from_config(FeaturizeConfig())
 KEYS = ("hist1d", "hist2d", "hist3d")

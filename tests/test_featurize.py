@@ -17,8 +17,8 @@ from meansend.config.compose import compose_params
 from meansend.config.featurize import FeaturizeConfig
 from meansend.errors import ArtifactError
 from meansend.features import FEATURES_SCHEMA, relational_features
-from meansend.features_synthetic import RELATIONS, synthetic_scene
-from meansend.features_table import featurize
+from meansend.features.synthetic import RELATIONS, synthetic_scene
+from meansend.features.table import featurize
 from meansend.segmentation import POINTS_SCHEMA
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -40,11 +40,13 @@ def save_blueprint(path: str | Path) -> Path:
         rrb.Horizontal(
             rrb.Spatial3DView(name="World (robot frame)", origin="world",
                               contents=["+ world/**", "- world/camera/colour",
+                                        "- world/camera/colour_segmentation",
                                         "- world/camera/depth", "- world/camera/segmentation"]),
             rrb.Vertical(
                 rrb.Spatial2DView(name="Kinect colour + segmentation", origin="world/camera",
                                   contents=["+ world/camera/colour",
-                                            "+ world/camera/segmentation"]),
+                                            "+ world/camera/segmentation",
+                                            "+ world/camera/colour_segmentation"]),
                 rrb.Spatial2DView(name="Kinect depth", origin="world/camera",
                                   contents=["+ world/camera/depth"]),
                 rrb.Horizontal(

@@ -1,16 +1,16 @@
 """The reference: relational histogram counts over all cross pairs, by the definitions, in numpy.
 
 Every pair's difference d = b - a is formed, transformed (signed log, atan2, hypot) and
-binned by the formula of `meansend.features_bins.Axis.bin`; pairs are processed in chunks of
+binned by the formula of `meansend.features.bins.Axis.bin`; pairs are processed in chunks of
 rows of `b` so that memory stays bounded whatever the cloud sizes. This is the yardstick the
-fast method (`meansend.features_fast`) is tested and benchmarked against; it is O(N M).
+fast method (`meansend.features.fast`) is tested and benchmarked against; it is O(N M).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from meansend.features_bins import ANGLE_PLANES, HistogramLayout
+from meansend.features.bins import ANGLE_PLANES, HistogramLayout
 
 AXIS = {"x": 0, "y": 1, "z": 2}
 

@@ -1,4 +1,4 @@
-"""The fast method: the same all-pairs histogram counts as `features_exact`, by other means.
+"""The fast method: the same all-pairs histogram counts as `meansend.features.exact`, by other means.
 
 Every family is exact (each pair lands in the bin the definition gives it), only counted
 without visiting pairs one by one where it can be helped:
@@ -6,9 +6,9 @@ without visiting pairs one by one where it can be helped:
 - s(dx), s(dy), s(dz): a bin of s(dx) is an interval of dx, so the pairs with b_j - a_i >= e
   for each edge e are counted with two pointers over the sorted coordinates of a and b:
   O((N + M) log(N + M)).
-- the three angles: dominance counting per sector (`features_wedges`), O((N + M) log N) each.
-- 2D: runs of a sorted by z and vectorised comparisons (`features_slabs`).
-- 3D: bitsets, 64 pairs per word (`features_bitsets`).
+- the three angles: dominance counting per sector (`meansend.features.wedges`), O((N + M) log N) each.
+- 2D: runs of a sorted by z and vectorised comparisons (`meansend.features.slabs`).
+- 3D: bitsets, 64 pairs per word (`meansend.features.bitsets`).
 
 Counts are integers summed over fixed chunks, so the result does not depend on the number
 of threads (numba, parallel over rows of b). The first call in a process compiles or loads
@@ -20,16 +20,16 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from meansend.features_bins import ANGLE_PLANES, HistogramLayout
-from meansend.features_bitsets import cube_counts
-from meansend.features_slabs import disc_counts
-from meansend.features_wedges import sector_counts
+from meansend.features.bins import ANGLE_PLANES, HistogramLayout
+from meansend.features.bitsets import cube_counts
+from meansend.features.slabs import disc_counts
+from meansend.features.wedges import sector_counts
 
 AXIS = {"x": 0, "y": 1, "z": 2}
 
 
 def fast_counts(a: np.ndarray, b: np.ndarray, layout: HistogramLayout) -> dict[str, np.ndarray]:
-    """Pair counts like `meansend.features_exact.exact_counts`: same keys, shapes and values.
+    """Pair counts like `meansend.features.exact.exact_counts`: same keys, shapes and values.
 
     a: (N, 3), b: (M, 3) float64, metres, robot frame, finite, no negative zeros (the
     caller's checks ensure it).

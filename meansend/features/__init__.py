@@ -9,10 +9,10 @@ rake: role `other`), b object B (the toy), both (N, 3) point clouds in the robot
 - `hist2d` (n2 * n2, 15 x 15): (s(d_xy) over [0, smax], s(dz) over [-smax, smax]), C order;
 - `hist3d` (n3^3, 10 x 10 x 10): (s(dx), s(dy), s(dz)), C order;
 
-with s(d) = sign(d) ln(1 + |d| / d0), smax = s(dmax) (`meansend.features_bins`). Each is
+with s(d) = sign(d) ln(1 + |d| / d0), smax = s(dmax) (`meansend.features.bins`). Each is
 normalised to sum 1, smoothed by a Gaussian of `smooth_sigma` bins along each axis (wrapping
 on angle axes, reflecting at the ends of distance axes, so no mass is lost) and normalised
-again. The fast method (`features_fast`) and the all-pairs reference (`features_exact`)
+again. The fast method (`meansend.features.fast`) and the all-pairs reference (`meansend.features.exact`)
 give the same counts.
 
 PCA state, 9 values per object, `pca` = [A's 9, B's 9]: centroid (x, y, z) in metres; roll,
@@ -36,9 +36,9 @@ from scipy.ndimage import gaussian_filter1d
 
 from meansend.config.featurize import FeaturizeConfig
 from meansend.errors import MeansendError
-from meansend.features_bins import HistogramLayout
-from meansend.features_exact import exact_counts
-from meansend.features_fast import fast_counts
+from meansend.features.bins import HistogramLayout
+from meansend.features.exact import exact_counts
+from meansend.features.fast import fast_counts
 
 __all__ = ["FEATURES_SCHEMA", "FeatureError", "PcaState", "features_schema", "pca_state",
            "relational_features"]

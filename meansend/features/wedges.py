@@ -15,7 +15,7 @@ import numba
 import numpy as np
 from scipy.spatial import cKDTree
 
-from meansend.features_bins import Axis
+from meansend.features.bins import Axis
 
 
 def sector_counts(au: np.ndarray, av: np.ndarray, bu: np.ndarray, bv: np.ndarray,

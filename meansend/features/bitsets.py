@@ -13,7 +13,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from meansend.features_slabs import slab_bounds
+from meansend.features.slabs import slab_bounds
 
 MAX_POINTS = 8192
 """Points of a per pass: bounds the prefix bitsets to 2 x 8193 x 128 words (17 MB)."""

@@ -1,0 +1,60 @@
+"""`meansend view`: finds every stage's layer of an action's scenes and lays them out."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import rerun as rr
+
+from meansend.errors import MeansendError
+from meansend.recording import open_recording, recording_id
+from meansend.recording.viewer import open_viewer, recording_files, save_blueprint
+
+RERUN = str(Path(sys.executable).parent / "rerun")
+
+
+def _layers(root: Path) -> None:
+    for stage, entity in (("simulate", "scene/outcome"), ("segment", "world/points/toy")):
+        for scene in (0, 1):
+            with open_recording("lift", scene, root / stage / "lift" / f"scene-{scene}.rrd") as rec:
+                if entity.startswith("world"):
+                    rec.log(entity, rr.Points3D([[0.0, 0.0, 0.0]]), static=True)
+                else:
+                    rec.log(entity, rr.TextDocument("success"), static=True)
+
+
+def test_files_of_one_scene_or_all(tmp_path):
+    _layers(tmp_path)
+    assert len(recording_files(tmp_path, "lift")) == 4
+    assert [p.parts[-3] for p in recording_files(tmp_path, "lift", 1)] == ["segment", "simulate"]
+    with pytest.raises(MeansendError, match="no recordings of pour"):
+        recording_files(tmp_path, "pour")
+
+
+def test_recording_ids_are_fixed_so_layers_merge():
+    assert recording_id("rake-pull", 3) == "meansend/rake-pull/scene-3"
+
+
+def test_blueprint_is_a_valid_rerun_file(tmp_path):
+    path = save_blueprint(tmp_path / "layout.rbl")
+    assert subprocess.run([RERUN, "rrd", "verify", str(path)], capture_output=True).returncode == 0
+
+
+def test_save_merges_every_layer_into_one_recording(tmp_path):
+    _layers(tmp_path)
+    merged = tmp_path / "lift.rrd"
+    open_viewer("lift", scene=0, rerun_dir=str(tmp_path), save=str(merged))
+    printed = subprocess.run([RERUN, "rrd", "print", str(merged)], capture_output=True,
+                             text=True).stdout
+    assert "/scene/outcome" in printed and "/world/points/toy" in printed
+    assert printed.count("meansend/lift/scene-0") >= 1
+
+
+def test_print_command_lists_the_files_and_the_layout(tmp_path, capsys):
+    _layers(tmp_path)
+    open_viewer("lift", rerun_dir=str(tmp_path), dry_run=True)
+    command = capsys.readouterr().out
+    assert command.count(".rrd") == 4 and "layout.rbl" in command
