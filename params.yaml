@@ -22,6 +22,9 @@ actions:
       inside: 0.15
       beside: 0.5
       behind: 0.0
+      near: 0.5
+      near_gap: 0.08
+      spread: 0.9
     wait_steps: 60
     drag_distance: 0.25
     success_distance: 0.15
@@ -35,6 +38,9 @@ actions:
       inside: 0.15
       beside: 0.5
       behind: 0.0
+      near: 0.5
+      near_gap: 0.08
+      spread: 0.9
     wait_steps: 60
     push_distance: 0.25
     success_distance: 0.15
@@ -48,6 +54,9 @@ actions:
       inside: 0.35
       beside: 0.35
       behind: 0.0
+      near: 0.5
+      near_gap: 0.08
+      spread: 0.9
     wait_steps: 60
     grip_depth: 0.03
     min_tool_height: 0.008
@@ -63,6 +72,9 @@ actions:
       inside: 0.35
       beside: 0.35
       behind: 0.0
+      near: 0.5
+      near_gap: 0.08
+      spread: 0.9
     wait_steps: 180
     grip_depth: 0.03
     min_tool_height: 0.008
@@ -79,6 +91,9 @@ actions:
       inside: 0.3
       beside: 0.4
       behind: 0.0
+      near: 0.5
+      near_gap: 0.08
+      spread: 0.9
     wait_steps: 60
     grip_depth: 0.04
     min_tool_height: 0.008
@@ -92,6 +107,9 @@ actions:
       inside: 0.2
       beside: 0.6
       behind: 0.0
+      near: 0.5
+      near_gap: 0.08
+      spread: 0.9
     wait_steps: 60
     grip_depth: 0.04
     min_tool_height: 0.008
@@ -105,6 +123,9 @@ actions:
       inside: 0.0
       beside: 0.5
       behind: 0.5
+      near: 0.8
+      near_gap: 0.08
+      spread: 0.9
     wait_steps: 60
     push_distance: 0.3
     max_toy_motion: 0.05
@@ -118,6 +139,9 @@ actions:
       inside: 0.0
       beside: 0.5
       behind: 0.5
+      near: 0.8
+      near_gap: 0.08
+      spread: 0.9
     wait_steps: 60
     hold_height: 0.12
     head_side: far
@@ -132,6 +156,9 @@ actions:
       inside: 0.0
       beside: 0.5
       behind: 0.5
+      near: 0.8
+      near_gap: 0.08
+      spread: 0.9
     wait_steps: 60
     hold_height: 0.12
     head_side: near
