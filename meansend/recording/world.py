@@ -14,10 +14,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pybullet
 import rerun as rr
 
 from meansend.recording import open_recording, recording_path
+from meansend.world.bullet import pybullet
 from meansend.world.objects import OBJECTS
 from meansend.world.palette import ROBOT
 from meansend.world.trace import Trace

@@ -5,12 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
 
 from meansend.config.render import LightConfig, NoiseConfig
 from meansend.sensor.camera import Camera, metric_depth, projection_matrix, view_matrix
 from meansend.sensor.noise import kinect_depth, noisy_colour
+from meansend.world.bullet import BulletClient, pybullet
 
 
 @dataclass(frozen=True)

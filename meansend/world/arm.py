@@ -16,8 +16,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import pybullet
 
+from meansend.world.bullet import pybullet
 from meansend.world.objects import OBJECTS
 from meansend.world.robot import FINGER_TRAVEL, RobotJoints, down
 from meansend.world.simulator import Simulator

@@ -17,11 +17,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
 
 from meansend.config.simulate import SimulateConfig
 from meansend.world import palette
+from meansend.world.bullet import BulletClient, connect_direct, pybullet
 from meansend.world.objects import OBJECTS
 from meansend.world.robot import RobotJoints, robot_urdf
 from meansend.world.urdf import object_urdf
@@ -57,7 +56,7 @@ class Simulator:
         self.scenery: Scenery | None = None  # what the last `rebuild` built, for the next
 
     def __enter__(self) -> Simulator:
-        self.client = BulletClient(connection_mode=pybullet.DIRECT)
+        self.client = connect_direct()
         self._dir = Path(tempfile.mkdtemp(prefix="meansend-urdf-"))
         return self
 
