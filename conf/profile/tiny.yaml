@@ -1,8 +1,14 @@
 # @package _global_
-# For tests: seconds per stage.
+# For tests: seconds per stage. The Kinect renders at half resolution (same field of view),
+# which is what the end-to-end test needs, at a quarter of the cost.
 profile: tiny
 simulate:
   trials: 16
+render:
+  camera:
+    width: 320
+    height: 240
+    focal_px: 290.0
 rerun:
   samples: 1
 train:
