@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
 import pytest
+from stage_scripts import load_stage
 
-from meansend.artifacts import read_json, read_table, write_table, write_text
-from meansend.config.compose import compose_params
+from meansend.artifacts import read_json, read_table, write_table
 from meansend.learning.balance import (
     SPLIT_SCHEMA,
     balance,
@@ -24,20 +23,6 @@ REPORT_KEYS = {"action", "available", "available_positives", "available_negative
                "dropped_nonfinite_distance", "positives", "negatives", "train", "test",
                "matched_outcome", "caliper", "ks_before", "ks_pvalue_before", "ks_after",
                "ks_pvalue_after", "note"}
-
-
-def load_stage(name: str):
-    spec = importlib.util.spec_from_file_location(f"stage_{name}", ROOT / "stages" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-@pytest.fixture(scope="module")
-def tiny_params(tmp_path_factory) -> Path:
-    path = tmp_path_factory.mktemp("params") / "params.yaml"
-    write_text(path, compose_params(ROOT / "conf", ["profile=tiny"], plugins_path=ROOT))
-    return path
 
 
 def mixed_scenes(n_pos: int = 150, n_neg: int = 1500, seed: int = 1):

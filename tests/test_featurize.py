@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import subprocess
 import sys
 from pathlib import Path
@@ -11,9 +10,9 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from stage_scripts import load_stage
 
-from meansend.artifacts import read_table, write_table, write_text
-from meansend.config.compose import compose_params
+from meansend.artifacts import read_table, write_table
 from meansend.config.featurize import FeaturizeConfig
 from meansend.errors import ArtifactError
 from meansend.features import FEATURES_SCHEMA, relational_features
@@ -26,20 +25,6 @@ TRIALS = pa.schema([pa.field("scene_id", pa.int64(), nullable=False),
                     pa.field("success", pa.bool_(), nullable=False),
                     pa.field("relation", pa.string(), nullable=False),
                     pa.field("placement", pa.string(), nullable=False)])
-
-
-def load_stage():
-    spec = importlib.util.spec_from_file_location("stage_featurize", ROOT / "stages" / "featurize.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-@pytest.fixture(scope="module")
-def tiny_params(tmp_path_factory) -> Path:
-    path = tmp_path_factory.mktemp("params") / "params.yaml"
-    write_text(path, compose_params(ROOT / "conf", ["profile=tiny"], plugins_path=ROOT))
-    return path
 
 
 def scenes(n: int = 5):
@@ -68,7 +53,7 @@ def write_inputs(directory: Path, clouds) -> tuple[Path, Path]:
 
 
 def run(params: Path, trials: Path, points: Path, out: Path, rerun: Path, workers: int) -> None:
-    stage = load_stage()
+    stage = load_stage("featurize")
     stage.run_stage(stage.main, stage.parser(), [
         "--params", str(params), "--action", "pull", "--trials", str(trials),
         "--points", str(points), "--out", str(out), "--rerun", str(rerun),

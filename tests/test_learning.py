@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 import re
@@ -12,9 +11,9 @@ import numpy as np
 import pyarrow as pa
 import pytest
 from sklearn.metrics import brier_score_loss, roc_auc_score
+from stage_scripts import load_stage
 
 from meansend.artifacts import write_json, write_table, write_text
-from meansend.config.compose import compose_params
 from meansend.config.featurize import FeaturizeConfig
 from meansend.errors import ArtifactError
 from meansend.features import features_schema
@@ -32,20 +31,6 @@ from meansend.learning.spaces import RELATIONS, SPACES, read_features
 from meansend.learning.synthetic import synthetic_features
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def load_stage(name: str):
-    spec = importlib.util.spec_from_file_location(f"stage_{name}", ROOT / "stages" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-@pytest.fixture(scope="module")
-def tiny_params(tmp_path_factory) -> Path:
-    path = tmp_path_factory.mktemp("params") / "params.yaml"
-    write_text(path, compose_params(ROOT / "conf", ["profile=tiny"], plugins_path=ROOT))
-    return path
 
 
 def test_scores_of_a_known_case():

@@ -40,7 +40,8 @@ def _env() -> dict[str, str]:
 def _run(args: list[str], cwd: Path, timeout: float = 600) -> subprocess.CompletedProcess:
     result = subprocess.run(args, cwd=cwd, env=_env(), capture_output=True, text=True,
                             timeout=timeout, check=False)
-    assert result.returncode == 0, f"{' '.join(args)} failed:\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}"
+    assert result.returncode == 0, \
+        f"{' '.join(args)} failed:\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}"
     return result
 
 
@@ -123,8 +124,8 @@ def test_every_recording_verifies_and_merges(repo):
     rerun = str(Path(sys.executable).parent / "rerun")
     _run([rerun, "rrd", "verify", *map(str, files)], repo["path"])
     merged = repo["path"] / "lift-merged.rrd"
-    _run([str(Path(sys.executable).parent / "meansend"), "view", "lift", "--scene", "0", "--save", str(merged)],
-         repo["path"])
+    meansend = str(Path(sys.executable).parent / "meansend")
+    _run([meansend, "view", "lift", "--scene", "0", "--save", str(merged)], repo["path"])
     printed = _run([rerun, "rrd", "print", str(merged)], repo["path"]).stdout
     for entity in ("world/objects/toy", "world/camera/depth", "world/points/toy", "world/pca/toy",
                    "scene/relation", "scene/outcome", "scene/prediction"):

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import subprocess
 import sys
@@ -11,6 +10,7 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from stage_scripts import load_stage
 
 from meansend.artifacts import read_table
 from meansend.config.compose import compose_params
@@ -24,14 +24,6 @@ ROOT = Path(__file__).resolve().parents[1]
 # A small camera, so fewer points per object: toys keep about 15 at 160 x 120.
 SMALL = ["render.camera.width=160", "render.camera.height=120", "render.camera.focal_px=145.0",
          "segment.min_points=8"]
-
-
-def stage(name: str):
-    """The module of `stages/<name>.py` (stage scripts are not a package)."""
-    spec = importlib.util.spec_from_file_location(f"stage_{name}", ROOT / "stages" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def trial(scene_id: int, other: str, other_xyz, toy: str, toy_xyz) -> dict:
@@ -60,7 +52,7 @@ def workspace(tmp_path_factory) -> Path:
 
 
 def run(name: str, tmp: Path, workers: int, suffix: str = "") -> None:
-    module = stage(name)
+    module = load_stage(name)
     common = ["--params", str(tmp / "params.yaml"), "--action", "pull", "--workers", str(workers),
               "--trials", str(tmp / "trials.parquet")]
     if name == "render":
@@ -109,7 +101,7 @@ def test_render_then_segment(workspace, monkeypatch) -> None:
 
 
 def test_segment_names_a_missing_frames_file(workspace, capsys) -> None:
-    module = stage("segment")
+    module = load_stage("segment")
     argv = ["--params", str(workspace / "params.yaml"), "--action", "pull", "--workers", "1",
             "--trials", str(workspace / "trials.parquet"),
             "--frames", str(workspace / "nope.parquet"),

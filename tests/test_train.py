@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import shutil
 import subprocess
@@ -10,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from stage_scripts import load_stage
 
-from meansend.artifacts import read_table, write_table, write_text
-from meansend.config.compose import compose_params
+from meansend.artifacts import read_table, write_table
 from meansend.errors import ConfigError
 from meansend.learning.balance import SPLIT_SCHEMA, Balanced, balance
 from meansend.learning.curves import (
@@ -31,20 +30,6 @@ from meansend.learning.synthetic import synthetic_features
 
 ROOT = Path(__file__).resolve().parents[1]
 FOREST = {"_target_": "sklearn.ensemble.RandomForestClassifier", "n_estimators": 5}
-
-
-def load_stage(name: str):
-    spec = importlib.util.spec_from_file_location(f"stage_{name}", ROOT / "stages" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-@pytest.fixture(scope="module")
-def tiny_params(tmp_path_factory) -> Path:
-    path = tmp_path_factory.mktemp("params") / "params.yaml"
-    write_text(path, compose_params(ROOT / "conf", ["profile=tiny"], plugins_path=ROOT))
-    return path
 
 
 def curve_data(n: int = 120, action: str = "lift") -> CurveData:

@@ -1,0 +1,20 @@
+"""Fixtures shared by the stage tests."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from meansend.artifacts import write_text
+from meansend.config.compose import compose_params
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="session")
+def tiny_params(tmp_path_factory) -> Path:
+    """A params.yaml of the tiny profile, composed from conf/ as `dvc exp run` would."""
+    path = tmp_path_factory.mktemp("params") / "params.yaml"
+    write_text(path, compose_params(ROOT / "conf", ["profile=tiny"], plugins_path=ROOT))
+    return path
