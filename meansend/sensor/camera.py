@@ -138,23 +138,6 @@ def metric_depth(buffer: np.ndarray, k: Intrinsics) -> np.ndarray:
     return z.astype(np.float32)
 
 
-def pixel_rays(k: Intrinsics) -> np.ndarray:
-    """(H, W, 3) float64: the optical-frame point at depth z = 1 m behind each pixel centre."""
-    u = (np.arange(k.width, dtype=np.float64) - k.cx) / k.fx
-    v = (np.arange(k.height, dtype=np.float64) - k.cy) / k.fy
-    rays = np.empty((k.height, k.width, 3))
-    rays[..., 0] = u[None, :]
-    rays[..., 1] = v[:, None]
-    rays[..., 2] = 1.0
-    return rays
-
-
-def camera_points(depth: np.ndarray, k: Intrinsics) -> np.ndarray:
-    """(H, W, 3) float64 optical-frame points, metres, of a depth image (H, W); NaN where
-    the depth is NaN."""
-    return pixel_rays(k) * np.asarray(depth, dtype=np.float64)[..., None]
-
-
 def backproject(depth: np.ndarray, mask: np.ndarray, camera: Camera) -> np.ndarray:
     """(N, 3) float64 robot-frame points, metres, of the pixels in boolean `mask` (H, W) that
     have a depth reading; rows in image order (row-major)."""
