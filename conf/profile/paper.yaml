@@ -1,5 +1,6 @@
 # @package _global_
-# About 10,000 balanced samples per action, as in the paper: for many cores.
+# At least about 10,000 balanced samples per action (pour, the rarest success), as in the
+# paper: for many cores.
 profile: paper
 simulate:
   trials: 30000
