@@ -117,6 +117,14 @@ class Trial:
         self.tool_pose = self.arm.tcp()
         return motion
 
+    def lift_and_measure(self, height: float, wait_steps: int) -> float:
+        """Raise the held object straight up by `height` metres at work speed, let the scene
+        rest `wait_steps` steps, and return how far the toy rose (metres) since the start."""
+        pos, orn = self.arm.tcp()
+        self.move(pos + np.array([0.0, 0.0, height]), orn, speed=WORK_SPEED)
+        self.arm.wait(wait_steps)
+        return float(self.sim.pose(self.toy)[0][2] - self.scene.toy_position[2])
+
     def retreat(self, dz: float = 0.1) -> None:
         """Straight up by `dz` metres from where the tool is."""
         pos, orn = self.arm.tcp()

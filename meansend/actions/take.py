@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import numpy as np
-
-from meansend.actions.program import WORK_SPEED, Outcome, Trial, finish
+from meansend.actions.program import Outcome, Trial, finish
 
 
 def grasp_toy(trial: Trial) -> bool:
@@ -22,10 +20,7 @@ def grasp_toy(trial: Trial) -> bool:
 def run(trial: Trial) -> Outcome:
     cfg = trial.cfg
     held = grasp_toy(trial)
-    pos, orn = trial.arm.tcp()
-    trial.move(pos + np.array([0.0, 0.0, cfg.lift_height]), orn, speed=WORK_SPEED)
-    trial.arm.wait(cfg.wait_steps)
-    rise = float(trial.sim.pose(trial.toy)[0][2] - trial.scene.toy_position[2])
+    rise = trial.lift_and_measure(cfg.lift_height, cfg.wait_steps)
     success = rise >= cfg.success_rise and trial.arm.holding(trial.toy)
     return finish(trial, success, grasp_missed=not held)
 
