@@ -66,12 +66,22 @@ def write_table(path: str | Path, table: pa.Table, *, params: Mapping[str, Any],
 
 
 class TableWriter:
-    """Write a large table row group by row group, atomically; use as a context manager."""
+    """Write a large table in row groups of `rows_per_group` rows, atomically.
+
+    Rows are buffered across `write` calls, so the file's bytes depend only on the rows and
+    `rows_per_group`, not on how the caller batched them (chunks of a worker pool). Use as a
+    context manager; the last, shorter row group is written when the block ends.
+    """
 
     def __init__(self, path: str | Path, schema: pa.Schema, *, params: Mapping[str, Any],
-                 metadata: Mapping[str, str] | None = None) -> None:
+                 metadata: Mapping[str, str] | None = None, rows_per_group: int = 32) -> None:
+        if rows_per_group < 1:
+            raise ValueError(f"rows_per_group must be >= 1, got {rows_per_group}")
         self._path = Path(path)
         self._schema = _with_metadata(schema, params, metadata)
+        self._rows_per_group = rows_per_group
+        self._pending: list[pa.Table] = []
+        self._pending_rows = 0
         self._context = atomic_path(self._path)
         self._writer: pq.ParquetWriter | None = None
 
@@ -82,12 +92,24 @@ class TableWriter:
         return self
 
     def write(self, table: pa.Table) -> None:
-        """Append `table` (same fields as the schema) as one row group."""
+        """Append the rows of `table` (same fields as the schema)."""
         assert self._writer is not None, "TableWriter used outside its with-block"
-        self._writer.write_table(table.replace_schema_metadata(None).cast(self._schema))
+        self._pending.append(table.replace_schema_metadata(None).cast(self._schema))
+        self._pending_rows += table.num_rows
+        while self._pending_rows >= self._rows_per_group:
+            self._flush(self._rows_per_group)
+
+    def _flush(self, rows: int) -> None:
+        buffered = pa.concat_tables(self._pending).combine_chunks()
+        self._writer.write_table(buffered.slice(0, rows), row_group_size=rows)
+        rest = buffered.slice(rows)
+        self._pending = [rest] if rest.num_rows else []
+        self._pending_rows = rest.num_rows
 
     def __exit__(self, *exc: Any) -> None:
         assert self._writer is not None
+        if exc[0] is None and self._pending_rows:
+            self._flush(self._pending_rows)
         self._writer.close()
         self._context.__exit__(*exc)
 

@@ -37,13 +37,10 @@ def main(args: argparse.Namespace) -> None:
     clear_layer(args.rerun)
     missing = []
     metadata = camera_metadata(camera)
-    with TableWriter(args.out, FRAMES_SCHEMA, params=params, metadata=metadata) as out:
-        pending = []  # row groups of a fixed size, so the bytes do not depend on chunking
+    with TableWriter(args.out, FRAMES_SCHEMA, params=params, metadata=metadata,
+                     rows_per_group=FRAMES_PER_ROW_GROUP) as out:
         for frames in render_frames(trials, job, workers=args.workers):
-            pending.extend(frames)
-            if len(pending) >= FRAMES_PER_ROW_GROUP:
-                out.write(frames_table(pending[:FRAMES_PER_ROW_GROUP]))
-                del pending[:FRAMES_PER_ROW_GROUP]
+            out.write(frames_table(frames))
             missing.extend(np.isnan(f.depth).mean() for f in frames)
             for frame in frames:
                 if frame.scene_id < cfg.rerun.samples:
@@ -51,8 +48,6 @@ def main(args: argparse.Namespace) -> None:
                     with open_recording(args.action, frame.scene_id, path) as rec:
                         log_camera(rec, camera)
                         log_images(rec, frame.colour, frame.depth, frame.mask)
-        if pending:
-            out.write(frames_table(pending))
     log.info("%s: read %d trials, wrote %d frames (%d x %d, median %.1f%% without depth) to %s",
              args.action, len(trials), len(missing), camera.intrinsics.width,
              camera.intrinsics.height, 100 * float(np.median(missing)) if missing else 0.0,

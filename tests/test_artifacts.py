@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pyarrow as pa
+import pyarrow.parquet as pq
 import pytest
 
 from meansend.artifacts import (
@@ -60,6 +61,19 @@ def test_streaming_writer_matches_rows(tmp_path):
         writer.write(_table(3))
     assert read_table(path, SCHEMA).num_rows == 5
     assert sum(b.num_rows for b in iter_batches(path, SCHEMA, batch_size=2)) == 5
+
+
+def test_streaming_writer_bytes_do_not_depend_on_batching(tmp_path):
+    paths = []
+    for i, batches in enumerate(([5], [1, 4], [2, 2, 1])):
+        paths.append(tmp_path / f"b{i}.parquet")
+        start = 0
+        with TableWriter(paths[-1], SCHEMA, params={}, rows_per_group=2) as writer:
+            for n in batches:
+                writer.write(_table(5).slice(start, n))
+                start += n
+    assert paths[0].read_bytes() == paths[1].read_bytes() == paths[2].read_bytes()
+    assert pq.ParquetFile(paths[0]).num_row_groups == 3
 
 
 def test_failed_write_keeps_the_previous_file(tmp_path):

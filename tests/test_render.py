@@ -67,7 +67,8 @@ def test_frames_round_trip_through_parquet(frames, tmp_path) -> None:
     camera = camera_from_config(SMALL)
     path = tmp_path / "frames.parquet"
     metadata = camera_metadata(camera)
-    with TableWriter(path, FRAMES_SCHEMA, params={"render": 1}, metadata=metadata) as w:
+    with TableWriter(path, FRAMES_SCHEMA, params={"render": 1}, metadata=metadata,
+                     rows_per_group=2) as w:
         w.write(frames_table(frames[:2]))
         w.write(frames_table(frames[2:]))
     assert pq.ParquetFile(path).num_row_groups == 2
