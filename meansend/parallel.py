@@ -35,18 +35,32 @@ def _lazy_chunks(items: Iterable[T], chunk_size: int) -> Iterator[list[T]]:
         yield chunk
 
 
+def pool_size(workers: int, total: int | None, min_per_worker: int) -> int:
+    """How many of `workers` to spawn for `total` items: each must get `min_per_worker` of them.
+
+    A spawned worker pays for its interpreter and imports (about a second here), so a few
+    cheap items run faster in this process; 1 means no pool. `total` None: all `workers`.
+    """
+    if total is None:
+        return max(1, workers)
+    return max(1, min(workers, total // max(1, min_per_worker)))
+
+
 def imap_chunks(fn: Callable[[list[T]], list[R]], items: Iterable[T], *, workers: int, desc: str,
-                chunk_size: int = 8, in_flight: int = 2, total: int | None = None) -> Iterator[list[R]]:
+                chunk_size: int = 8, in_flight: int = 2, total: int | None = None,
+                min_per_worker: int = 1) -> Iterator[list[R]]:
     """Yield `fn(chunk)` for ordered chunks of `items`, in order, as they are ready.
 
     `items` may be a lazy iterable (frames streamed from Parquet; give `total` for the bar).
     One pool serves the whole sequence; at most `in_flight` chunks per worker are pending, so
     memory stays bounded however large the inputs and results (rendered frames) are. `fn`
     must be a top-level (picklable) function taking a list and returning a list. With
-    `workers == 1` it runs in this process, which gives the same results.
+    `workers == 1`, or too few items to give each worker `min_per_worker` (see `pool_size`),
+    it runs in this process, which gives the same results.
     """
     if total is None and isinstance(items, Sequence):
         total = len(items)
+    workers = pool_size(workers, total, min_per_worker)
     chunks = _lazy_chunks(items, chunk_size)
     with tqdm(total=total, desc=desc, unit="scene", leave=False,
               disable=None if total is None or total > 1 else True) as bar:
@@ -75,7 +89,7 @@ def imap_chunks(fn: Callable[[list[T]], list[R]], items: Iterable[T], *, workers
 
 
 def map_chunks(fn: Callable[[list[T]], list[R]], items: Iterable[T], *, workers: int, desc: str,
-               chunk_size: int = 8) -> list[R]:
+               chunk_size: int = 8, min_per_worker: int = 1) -> list[R]:
     """The results of `fn` over ordered chunks of `items`, concatenated in item order."""
-    return [r for result in imap_chunks(fn, items, workers=workers, desc=desc,
-                                        chunk_size=chunk_size) for r in result]
+    return [r for result in imap_chunks(fn, items, workers=workers, desc=desc, chunk_size=chunk_size,
+                                        min_per_worker=min_per_worker) for r in result]

@@ -51,6 +51,9 @@ LAYOUT = ("depth: float32 little-endian (height, width) metres, optical-frame z,
 # stays bounded (about 2.5 MB a frame at 640 x 480). Row groups have a size of their own.
 SCENES_PER_CHUNK = 8
 FRAMES_PER_ROW_GROUP = 32
+# A frame takes 0.04 s (320 x 240) to 0.12 s (640 x 480); a spawned worker takes about a
+# second to import, connect and build the robot. Fewer frames per worker stay in this process.
+SCENES_PER_WORKER = 24
 
 
 @dataclass(frozen=True)
@@ -103,7 +106,8 @@ def render_frames(trials: Sequence[Mapping[str, Any]], job: RenderJob, *,
                   workers: int) -> Iterator[list[Frame]]:
     """The frames of `trials` (rows of trials.parquet), in order, a chunk at a time."""
     yield from imap_chunks(functools.partial(render_chunk, job), trials, workers=workers,
-                           desc=f"render {job.action}", chunk_size=SCENES_PER_CHUNK)
+                           desc=f"render {job.action}", chunk_size=SCENES_PER_CHUNK,
+                           min_per_worker=SCENES_PER_WORKER)
 
 
 def frames_table(frames: Sequence[Frame]) -> pa.Table:

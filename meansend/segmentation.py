@@ -34,6 +34,10 @@ from meansend.render import (
 from meansend.sensor.camera import Camera, backproject, project
 from meansend.world import palette
 
+# A frame takes about 15 ms and a spawned worker about 0.7 s to start: fewer frames per
+# worker than this run faster in this process.
+FRAMES_PER_WORKER = 64
+
 POINTS_SCHEMA = pa.schema([
     pa.field("scene_id", pa.int64(), nullable=False),
     pa.field("role", pa.string(), nullable=False),
@@ -320,7 +324,8 @@ def segment_frames(path: str, trials: Mapping[int, Mapping[str, Any]], job: Segm
                 yield item
 
     for clouds in imap_chunks(functools.partial(segment_chunk, job), scenes(), workers=workers,
-                              desc=desc, chunk_size=SCENES_PER_CHUNK, total=len(trials)):
+                              desc=desc, chunk_size=SCENES_PER_CHUNK, total=len(trials),
+                              min_per_worker=FRAMES_PER_WORKER):
         yield [(sent.popleft(), scene_clouds) for scene_clouds in clouds]
     unseen = sorted(set(trials) - seen)
     if unseen:

@@ -140,11 +140,17 @@ def simulate_chunk(job: SimulateJob, scene_ids: list[int]) -> list[TrialResult]:
         return [run_trial(sim, job, i) for i in scene_ids]
 
 
+# A trial takes about 0.1 s and a spawned worker about 0.5 s to start: fewer trials than this
+# per worker run faster in this process.
+TRIALS_PER_WORKER = 8
+
+
 def simulate_trials(job: SimulateJob, trials: int, *, workers: int,
                     chunk_size: int = 8) -> list[TrialResult]:
     """Trials 0 .. trials-1 of `job.action`, in scene order, fanned out over `workers`."""
     return map_chunks(functools.partial(simulate_chunk, job), list(range(trials)),
-                      workers=workers, desc=f"simulate {job.action}", chunk_size=chunk_size)
+                      workers=workers, desc=f"simulate {job.action}", chunk_size=chunk_size,
+                      min_per_worker=TRIALS_PER_WORKER)
 
 
 def trials_table(results: Sequence[TrialResult]) -> pa.Table:

@@ -6,19 +6,22 @@ import argparse
 import logging
 from pathlib import Path
 
-from meansend.artifacts import read_table, write_table
-from meansend.config import load_params, section_hash_input
-from meansend.features import pca_state
-from meansend.features.table import TRIALS_COLUMNS, featurize
-from meansend.recording import open_recording, recording_path
-from meansend.recording.pca import log_pca_box
-from meansend.segmentation import POINTS_SCHEMA
 from meansend.stage import run_stage, stage_parser
 
 log = logging.getLogger("featurize")
 
 
 def main(args: argparse.Namespace) -> None:
+    # Imported here, not at the top: the pool's spawned workers re-import this script,
+    # and should not each pay for rerun, pyarrow and the rest (see meansend.parallel).
+    from meansend.artifacts import read_table, write_table
+    from meansend.config import load_params, section_hash_input
+    from meansend.features import pca_state
+    from meansend.features.table import TRIALS_COLUMNS, featurize
+    from meansend.recording import open_recording, recording_path
+    from meansend.recording.pca import log_pca_box
+    from meansend.segmentation import POINTS_SCHEMA
+
     cfg = load_params(args.params)
     cfg.action(args.action)
     trials = read_table(args.trials, TRIALS_COLUMNS)

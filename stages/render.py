@@ -6,28 +6,31 @@ import argparse
 import logging
 from pathlib import Path
 
-import numpy as np
-
-from meansend.artifacts import TableWriter, read_table
-from meansend.config import load_params, section_hash_input
-from meansend.recording import open_recording, recording_path
-from meansend.recording.camera import clear_layer, log_camera, log_images
-from meansend.render import (
-    FRAMES_PER_ROW_GROUP,
-    FRAMES_SCHEMA,
-    RenderJob,
-    camera_metadata,
-    frames_table,
-    render_frames,
-)
-from meansend.sensor import camera_from_config
-from meansend.simulate import TRIALS_SCHEMA
 from meansend.stage import run_stage, stage_parser
 
 log = logging.getLogger("render")
 
 
 def main(args: argparse.Namespace) -> None:
+    # Imported here, not at the top: the pool's spawned workers re-import this script,
+    # and should not each pay for rerun, pyarrow and the rest (see meansend.parallel).
+    import numpy as np
+
+    from meansend.artifacts import TableWriter, read_table
+    from meansend.config import load_params, section_hash_input
+    from meansend.recording import open_recording, recording_path
+    from meansend.recording.camera import clear_layer, log_camera, log_images
+    from meansend.render import (
+        FRAMES_PER_ROW_GROUP,
+        FRAMES_SCHEMA,
+        RenderJob,
+        camera_metadata,
+        frames_table,
+        render_frames,
+    )
+    from meansend.sensor import camera_from_config
+    from meansend.simulate import TRIALS_SCHEMA
+
     cfg = load_params(args.params)
     cfg.action(args.action)
     trials = read_table(args.trials, TRIALS_SCHEMA).to_pylist()

@@ -5,28 +5,31 @@ from __future__ import annotations
 import argparse
 import logging
 
-from meansend.artifacts import read_metadata, read_table, write_json, write_table
-from meansend.config import load_params, section_hash_input
-from meansend.recording import open_recording, recording_path
-from meansend.recording.camera import clear_layer, log_colour_segmentation, log_points
-from meansend.render import camera_from_metadata
-from meansend.segmentation import (
-    SegmentJob,
-    dropped_table,
-    known_colours,
-    points_table,
-    segment_frames,
-    segment_report,
-    segment_scene,
-    trial_inputs,
-)
-from meansend.simulate import TRIALS_SCHEMA
 from meansend.stage import run_stage, stage_parser
 
 log = logging.getLogger("segment")
 
 
 def main(args: argparse.Namespace) -> None:
+    # Imported here, not at the top: the pool's spawned workers re-import this script,
+    # and should not each pay for rerun, pyarrow and the rest (see meansend.parallel).
+    from meansend.artifacts import read_metadata, read_table, write_json, write_table
+    from meansend.config import load_params, section_hash_input
+    from meansend.recording import open_recording, recording_path
+    from meansend.recording.camera import clear_layer, log_colour_segmentation, log_points
+    from meansend.render import camera_from_metadata
+    from meansend.segmentation import (
+        SegmentJob,
+        dropped_table,
+        known_colours,
+        points_table,
+        segment_frames,
+        segment_report,
+        segment_scene,
+        trial_inputs,
+    )
+    from meansend.simulate import TRIALS_SCHEMA
+
     cfg = load_params(args.params)
     cfg.action(args.action)
     trials = trial_inputs(read_table(args.trials, TRIALS_SCHEMA), args.trials)

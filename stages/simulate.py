@@ -6,16 +6,19 @@ import argparse
 import logging
 from collections import Counter
 
-from meansend.artifacts import write_json, write_table
-from meansend.config import load_params, section_hash_input
-from meansend.recording.world import clear_world_layer, write_world_recording
-from meansend.simulate import SimulateJob, report, simulate_trials, trials_table
 from meansend.stage import run_stage, stage_parser
 
 log = logging.getLogger("simulate")
 
 
 def main(args: argparse.Namespace) -> None:
+    # Imported here, not at the top: the pool's spawned workers re-import this script,
+    # and should not each pay for rerun, pyarrow and the rest (see meansend.parallel).
+    from meansend.artifacts import write_json, write_table
+    from meansend.config import load_params, section_hash_input
+    from meansend.recording.world import clear_world_layer, write_world_recording
+    from meansend.simulate import SimulateJob, report, simulate_trials, trials_table
+
     cfg = load_params(args.params)
     job = SimulateJob(cfg.seed, args.action, cfg.action(args.action), cfg.simulate,
                       trace_scenes=cfg.rerun.samples)

@@ -5,19 +5,22 @@ from __future__ import annotations
 import argparse
 import logging
 
-from meansend.artifacts import read_table, write_table, write_text
-from meansend.config import load_params, section_hash_input
-from meansend.learning.balance import SPLIT_SCHEMA
-from meansend.learning.curves import CurveData, curve_csv, learning_curves, plan_fits
-from meansend.learning.models import fit_final, predictions_table, save_models
-from meansend.learning.spaces import read_features
-from meansend.recording.predictions import log_sample_predictions
 from meansend.stage import run_stage, stage_parser
 
 log = logging.getLogger("train")
 
 
 def main(args: argparse.Namespace) -> None:
+    # Imported here, not at the top: the pool's spawned workers re-import this script,
+    # and should not each pay for rerun, pyarrow and the rest (see meansend.parallel).
+    from meansend.artifacts import read_table, write_table, write_text
+    from meansend.config import load_params, section_hash_input
+    from meansend.learning.balance import SPLIT_SCHEMA
+    from meansend.learning.curves import CurveData, curve_csv, learning_curves, plan_fits
+    from meansend.learning.models import fit_final, predictions_table, save_models
+    from meansend.learning.spaces import read_features
+    from meansend.recording.predictions import log_sample_predictions
+
     cfg = load_params(args.params)
     cfg.action(args.action)
     train = cfg.train

@@ -88,6 +88,7 @@ def test_frames_round_trip_through_parquet(frames, tmp_path) -> None:
 
 def test_render_is_deterministic_across_workers_and_scene_order(frames, monkeypatch) -> None:
     monkeypatch.setattr("meansend.render.SCENES_PER_CHUNK", 1)  # so that 2 workers share 3 scenes
+    monkeypatch.setattr("meansend.render.SCENES_PER_WORKER", 1)
     one = [f for part in render_frames(TRIALS, JOB, workers=1) for f in part]
     two = [f for part in render_frames(TRIALS, JOB, workers=2) for f in part]
     alone = render_chunk(JOB, TRIALS[2:])  # scene 2 rendered without the scenes before it

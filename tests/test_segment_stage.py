@@ -93,6 +93,8 @@ def test_render_then_segment(workspace, monkeypatch) -> None:
     # byte-identical with two workers (one scene per task, so both workers take part)
     monkeypatch.setattr("meansend.render.SCENES_PER_CHUNK", 1)
     monkeypatch.setattr("meansend.segmentation.SCENES_PER_CHUNK", 1)
+    monkeypatch.setattr("meansend.render.SCENES_PER_WORKER", 1)
+    monkeypatch.setattr("meansend.segmentation.FRAMES_PER_WORKER", 1)
     run("render", tmp, workers=2, suffix="-2")
     run("segment", tmp, workers=2, suffix="-2")
     for name in ("frames", "points", "dropped"):

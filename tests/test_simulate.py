@@ -36,7 +36,8 @@ def test_trials_table_has_the_schema_and_plausible_rows() -> None:
         assert abs(sum(q * q for q in row["toy_orientation"]) - 1) < 1e-6
 
 
-def test_parquet_is_byte_identical_for_one_and_two_workers(tmp_path) -> None:
+def test_parquet_is_byte_identical_for_one_and_two_workers(tmp_path, monkeypatch) -> None:
+    monkeypatch.setattr("meansend.simulate.TRIALS_PER_WORKER", 1)  # so that 2 workers share 4 trials
     paths = []
     for workers in (1, 2):
         results = simulate_trials(job("rake-push"), 4, workers=workers, chunk_size=2)

@@ -16,7 +16,7 @@ from meansend.errors import ConfigError
 from meansend.learning.balance import SPLIT_SCHEMA, Balanced, balance
 from meansend.learning.curves import (
     CURVE_COLUMNS,
-    SPAWN_WORTH,
+    FITS_PER_WORKER,
     CurveData,
     learning_curves,
     plan_fits,
@@ -81,7 +81,7 @@ def test_learning_curves_do_not_depend_on_the_number_of_workers():
     data = curve_data()
     fits = plan_fits(data.pool_label, list(SPACES), action="lift", seed=0, min_size=10,
                      max_size=3000, sizes=3, repeats=3)
-    assert len(fits) >= SPAWN_WORTH  # so that two workers are really spawned
+    assert len(fits) >= 2 * FITS_PER_WORKER  # so that two workers are really spawned
     one = learning_curves(data, fits, FOREST, workers=1)
     two = learning_curves(data, fits, FOREST, workers=2)
     assert one == two

@@ -17,11 +17,14 @@ import pyarrow as pa
 from meansend.config.featurize import FeaturizeConfig
 from meansend.errors import ArtifactError
 from meansend.features import features_schema, relational_features
-from meansend.parallel import map_chunks
+from meansend.parallel import map_chunks, pool_size
 
 log = logging.getLogger("featurize")
 
 ROLES = ("other", "toy")
+# A spawned worker takes over a second to import and load the compiled kernels, and in this
+# process the kernels already run on every core: only many scenes per worker repay a pool.
+SCENES_PER_WORKER = 64
 TRIALS_COLUMNS = pa.schema([
     pa.field("scene_id", pa.int64(), nullable=False),
     pa.field("success", pa.bool_(), nullable=False),
@@ -82,7 +85,8 @@ def featurize(trials: pa.Table, points: pa.Table, config: FeaturizeConfig, *, wo
     if missing or absent:
         log.info("skipped %d trials: %d without points (dropped by segment), %d with one "
                  "object's points missing", absent + len(missing), absent, len(missing))
-    threads = max(1, (os.cpu_count() or 1) // max(1, workers))
+    workers = pool_size(workers, len(scenes), SCENES_PER_WORKER)
+    threads = max(1, (os.cpu_count() or 1) // workers)
     rows = map_chunks(_featurize_chunk, [(s, config, threads) for s in scenes],
                       workers=workers, desc="featurize")
     rows_of = [index[s.scene_id] for s in scenes]

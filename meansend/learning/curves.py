@@ -21,12 +21,13 @@ import numpy as np
 from meansend.learning.estimators import build_estimator
 from meansend.learning.metrics import SCORES, score
 from meansend.learning.seeds import learning_rng
-from meansend.parallel import map_chunks
+from meansend.parallel import map_chunks, pool_size
 
 log = logging.getLogger(__name__)
 
 CURVE_COLUMNS = ("n_train", "space", "repeat", *SCORES)
-SPAWN_WORTH = 32  # fits below which learning_curves stays in this process
+# A spawned worker costs seconds of imports, more than a few small fits: each must get this many.
+FITS_PER_WORKER = 16
 
 
 def training_sizes(pool: int, min_size: int, max_size: int, count: int) -> list[int]:
@@ -123,9 +124,8 @@ def learning_curves(data: CurveData, fits: list[Fit], estimator: dict[str, Any],
     if not fits or len(data.test_label) == 0:
         return []
     build_estimator(estimator, 0)  # a bad estimator config fails here, once, with its key
-    if len(fits) < SPAWN_WORTH:
-        workers = 1  # spawning a worker costs seconds of imports, more than a few small fits
-    chunk = max(1, math.ceil(len(fits) / (4 * max(workers, 1))))
+    workers = pool_size(workers, len(fits), FITS_PER_WORKER)
+    chunk = max(1, math.ceil(len(fits) / (4 * workers)))
     return map_chunks(functools.partial(_fit_chunk, data=data, estimator=estimator), fits,
                       workers=workers, desc="fits", chunk_size=chunk)
 
