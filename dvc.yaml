@@ -49,7 +49,11 @@ stages:
         - ${paths.simulate}/${key}/trials.parquet
       params:
         - seed
-        - simulate
+        # what the renderer's simulator reads of `simulate` (world, robot, no motion)
+        - simulate.time_step
+        - simulate.solver_iterations
+        - simulate.robot_scale
+        - simulate.table_friction
         - render
         - rerun
       outs:

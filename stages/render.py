@@ -36,7 +36,8 @@ def main(args: argparse.Namespace) -> None:
     trials = read_table(args.trials, TRIALS_SCHEMA).to_pylist()
     camera = camera_from_config(cfg.render.camera)
     job = RenderJob(cfg.seed, args.action, cfg.simulate, cfg.render)
-    params = section_hash_input(cfg, "seed", "simulate", "render")
+    params = section_hash_input(cfg, "seed", "simulate.time_step", "simulate.solver_iterations",
+                                "simulate.robot_scale", "simulate.table_friction", "render")
     clear_layer(args.rerun)
     missing = []
     metadata = camera_metadata(camera)

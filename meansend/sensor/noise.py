@@ -11,9 +11,9 @@ of milliseconds, and float32 resolves depth to under a micrometre.
 from __future__ import annotations
 
 import functools
+from statistics import NormalDist
 
 import numpy as np
-from scipy.special import ndtri
 
 from meansend.config.render import (
     AxialNoiseConfig,
@@ -30,7 +30,11 @@ GAUSSIAN_LEVELS = 1 << 16
 
 @functools.cache
 def _normal_quantiles() -> np.ndarray:
-    return ndtri((np.arange(GAUSSIAN_LEVELS) + 0.5) / GAUSSIAN_LEVELS).astype(np.float32)
+    # the standard library's inverse CDF: 25 ms for the table, where importing scipy.special
+    # costs every render and segment process 0.4 s; the float32 table is the same
+    inverse = NormalDist().inv_cdf
+    return np.array([inverse((i + 0.5) / GAUSSIAN_LEVELS) for i in range(GAUSSIAN_LEVELS)],
+                    dtype=np.float64).astype(np.float32)
 
 
 def gaussian(rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
