@@ -3,6 +3,9 @@
 Workers are spawned, not forked, so that no pybullet client or other state of the parent
 leaks into them; each chunk opens what it needs (a simulator) inside the worker. Results
 always come back in item order, so outputs do not depend on the number of workers.
+A spawned worker re-imports the parent's main script (all but its `__main__` block): the
+stage scripts that fan out therefore import the library inside `main()`, so that a worker
+loads only what its task needs (not rerun, for one).
 """
 
 from __future__ import annotations

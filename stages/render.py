@@ -13,7 +13,7 @@ log = logging.getLogger("render")
 
 def main(args: argparse.Namespace) -> None:
     # Imported here, not at the top: the pool's spawned workers re-import this script,
-    # and should not each pay for rerun, pyarrow and the rest (see meansend.parallel).
+    # and should not each pay for rerun and the rest (see meansend.parallel).
     import numpy as np
 
     from meansend.artifacts import TableWriter, read_table

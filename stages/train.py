@@ -12,7 +12,7 @@ log = logging.getLogger("train")
 
 def main(args: argparse.Namespace) -> None:
     # Imported here, not at the top: the pool's spawned workers re-import this script,
-    # and should not each pay for rerun, pyarrow and the rest (see meansend.parallel).
+    # and should not each pay for rerun and the rest (see meansend.parallel).
     from meansend.artifacts import read_table, write_table, write_text
     from meansend.config import load_params, section_hash_input
     from meansend.learning.balance import SPLIT_SCHEMA
