@@ -49,7 +49,7 @@ stages:
         - ${paths.simulate}/${key}/trials.parquet
       params:
         - seed
-        # what the renderer's simulator reads of `simulate` (world, robot, no motion)
+        # what the renderer's simulator reads of `simulate` (meansend.world.simulator.SIMULATOR_KEYS)
         - simulate.time_step
         - simulate.solver_iterations
         - simulate.robot_scale

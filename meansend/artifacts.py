@@ -96,20 +96,25 @@ class TableWriter:
         assert self._writer is not None, "TableWriter used outside its with-block"
         self._pending.append(table.replace_schema_metadata(None).cast(self._schema))
         self._pending_rows += table.num_rows
-        while self._pending_rows >= self._rows_per_group:
-            self._flush(self._rows_per_group)
+        if self._pending_rows >= self._rows_per_group:
+            self._flush(whole_groups_only=True)
 
-    def _flush(self, rows: int) -> None:
+    def _flush(self, *, whole_groups_only: bool) -> None:
+        """Write the buffer as row groups of `rows_per_group` rows, joining it once; with
+        `whole_groups_only`, rows short of a whole group stay buffered."""
         buffered = pa.concat_tables(self._pending).combine_chunks()
-        self._writer.write_table(buffered.slice(0, rows), row_group_size=rows)
-        rest = buffered.slice(rows)
+        n = self._rows_per_group
+        end = buffered.num_rows - buffered.num_rows % n if whole_groups_only else buffered.num_rows
+        for start in range(0, end, n):
+            self._writer.write_table(buffered.slice(start, min(n, end - start)), row_group_size=n)
+        rest = buffered.slice(end)
         self._pending = [rest] if rest.num_rows else []
         self._pending_rows = rest.num_rows
 
     def __exit__(self, *exc: Any) -> None:
         assert self._writer is not None
         if exc[0] is None and self._pending_rows:
-            self._flush(self._pending_rows)
+            self._flush(whole_groups_only=False)
         self._writer.close()
         self._context.__exit__(*exc)
 

@@ -23,13 +23,6 @@ T = TypeVar("T")
 R = TypeVar("R")
 
 
-def chunked(items: Sequence[T], chunk_size: int) -> list[list[T]]:
-    """`items` in consecutive chunks of at most `chunk_size`, in order."""
-    if chunk_size < 1:
-        raise ValueError(f"chunk_size must be >= 1, got {chunk_size}")
-    return [list(items[i:i + chunk_size]) for i in range(0, len(items), chunk_size)]
-
-
 def _lazy_chunks(items: Iterable[T], chunk_size: int) -> Iterator[list[T]]:
     if chunk_size < 1:
         raise ValueError(f"chunk_size must be >= 1, got {chunk_size}")

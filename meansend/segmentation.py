@@ -289,6 +289,12 @@ def segment_scene(job: SegmentJob, item: SceneInput) -> tuple[np.ndarray, list[O
                          item.positions, job.known, job.cfg)
 
 
+def scene_labels(job: SegmentJob, item: SceneInput) -> np.ndarray:
+    """The label image (H, W) uint8 of one scene alone (what `segment_scene` returns first)."""
+    colour = decode_frame(item.row, job.camera.intrinsics).colour
+    return segment_colours(colour, item.targets, job.known, job.cfg)
+
+
 def segment_chunk(job: SegmentJob, items: list[SceneInput]) -> list[list[ObjectCloud]]:
     """The clouds of each scene of a chunk, in order (an `imap_chunks` worker)."""
     return [segment_scene(job, item)[1] for item in items]

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import logging
-from pathlib import Path
 
 from meansend.stage import run_stage, stage_parser
 
@@ -18,7 +17,7 @@ def main(args: argparse.Namespace) -> None:
     from meansend.config import load_params, section_hash_input
     from meansend.features import pca_state
     from meansend.features.table import TRIALS_COLUMNS, featurize
-    from meansend.recording import open_recording, recording_path
+    from meansend.recording import clear_layer, open_recording, recording_path
     from meansend.recording.pca import log_pca_box
     from meansend.segmentation import POINTS_SCHEMA
 
@@ -30,10 +29,7 @@ def main(args: argparse.Namespace) -> None:
                               points_source=args.points)
     write_table(args.out, table, params=section_hash_input(cfg, "featurize"),
                 metadata={"meansend.action": args.action})
-    rerun_dir = Path(args.rerun)
-    rerun_dir.mkdir(parents=True, exist_ok=True)
-    for old in rerun_dir.glob("scene-*.rrd"):
-        old.unlink()
+    rerun_dir = clear_layer(args.rerun)
     samples = [s for s in scenes if s.scene_id < cfg.rerun.samples]
     for scene in samples:
         with open_recording(args.action, scene.scene_id,

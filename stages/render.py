@@ -18,8 +18,8 @@ def main(args: argparse.Namespace) -> None:
 
     from meansend.artifacts import TableWriter, read_table
     from meansend.config import load_params, section_hash_input
-    from meansend.recording import open_recording, recording_path
-    from meansend.recording.camera import clear_layer, log_camera, log_images
+    from meansend.recording import clear_layer, open_recording, recording_path
+    from meansend.recording.camera import log_camera, log_images
     from meansend.render import (
         FRAMES_PER_ROW_GROUP,
         FRAMES_SCHEMA,
@@ -30,14 +30,14 @@ def main(args: argparse.Namespace) -> None:
     )
     from meansend.sensor import camera_from_config
     from meansend.simulate import TRIALS_SCHEMA
+    from meansend.world.simulator import SIMULATOR_KEYS
 
     cfg = load_params(args.params)
     cfg.action(args.action)
     trials = read_table(args.trials, TRIALS_SCHEMA).to_pylist()
     camera = camera_from_config(cfg.render.camera)
     job = RenderJob(cfg.seed, args.action, cfg.simulate, cfg.render)
-    params = section_hash_input(cfg, "seed", "simulate.time_step", "simulate.solver_iterations",
-                                "simulate.robot_scale", "simulate.table_friction", "render")
+    params = section_hash_input(cfg, "seed", *(f"simulate.{k}" for k in SIMULATOR_KEYS), "render")
     clear_layer(args.rerun)
     missing = []
     metadata = camera_metadata(camera)

@@ -15,17 +15,17 @@ def main(args: argparse.Namespace) -> None:
     # and should not each pay for rerun and the rest (see meansend.parallel).
     from meansend.artifacts import read_metadata, read_table, write_json, write_table
     from meansend.config import load_params, section_hash_input
-    from meansend.recording import open_recording, recording_path
-    from meansend.recording.camera import clear_layer, log_colour_segmentation, log_points
+    from meansend.recording import clear_layer, open_recording, recording_path
+    from meansend.recording.camera import log_colour_segmentation, log_points
     from meansend.render import camera_from_metadata
     from meansend.segmentation import (
         SegmentJob,
         dropped_table,
         known_colours,
         points_table,
+        scene_labels,
         segment_frames,
         segment_report,
-        segment_scene,
         trial_inputs,
     )
     from meansend.simulate import TRIALS_SCHEMA
@@ -44,7 +44,7 @@ def main(args: argparse.Namespace) -> None:
             if item.scene_id < cfg.rerun.samples:  # dropped ones too: the images show why
                 with open_recording(args.action, item.scene_id,
                                     recording_path(args.rerun, item.scene_id)) as rec:
-                    log_colour_segmentation(rec, segment_scene(job, item)[0])
+                    log_colour_segmentation(rec, scene_labels(job, item))
                     for cloud in clouds:
                         log_points(rec, cloud.role, cloud.points)
     params = section_hash_input(cfg, "segment")

@@ -16,7 +16,8 @@ def main(args: argparse.Namespace) -> None:
     # and should not each pay for rerun and the rest (see meansend.parallel).
     from meansend.artifacts import write_json, write_table
     from meansend.config import load_params, section_hash_input
-    from meansend.recording.world import clear_world_layer, write_world_recording
+    from meansend.recording import clear_layer
+    from meansend.recording.world import write_world_recording
     from meansend.simulate import SimulateJob, report, simulate_trials, trials_table
 
     cfg = load_params(args.params)
@@ -28,7 +29,7 @@ def main(args: argparse.Namespace) -> None:
     write_table(args.out, table, params=params, metadata={"meansend.action": args.action})
     metrics = report(table)
     write_json(args.report, metrics)
-    clear_world_layer(args.rerun)
+    clear_layer(args.rerun)
     for result in results:
         if result.trace is not None:
             write_world_recording(args.rerun, result.row, result.trace)

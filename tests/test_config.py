@@ -143,3 +143,11 @@ def test_per_action_stages_read_only_their_own_action():
         keys = [p if isinstance(p, str) else next(iter(p)) for p in stage["do"].get("params", [])]
         assert "actions" not in keys
         assert all(k == "actions.${key}" for k in keys if k.startswith("actions"))
+
+
+def test_render_lists_the_simulate_keys_its_simulator_reads():
+    from meansend.world.simulator import SIMULATOR_KEYS
+
+    params = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]["render"]["do"]["params"]
+    assert sorted(p for p in params if p.startswith("simulate")) == \
+        sorted(f"simulate.{k}" for k in SIMULATOR_KEYS)

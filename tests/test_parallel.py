@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from meansend.parallel import chunked, map_chunks, pool_size
+from meansend.parallel import _lazy_chunks, map_chunks, pool_size
 from meansend.seeding import scene_rng
 
 
@@ -14,9 +14,9 @@ def draw(chunk: list[int]) -> list[float]:
 
 
 def test_chunked_keeps_order_and_rejects_bad_sizes():
-    assert chunked(list(range(5)), 2) == [[0, 1], [2, 3], [4]]
+    assert list(_lazy_chunks(range(5), 2)) == [[0, 1], [2, 3], [4]]
     with pytest.raises(ValueError):
-        chunked([1], 0)
+        list(_lazy_chunks([1], 0))
 
 
 def test_map_chunks_same_results_with_one_and_two_workers():

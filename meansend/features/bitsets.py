@@ -13,11 +13,10 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from meansend.features.slabs import slab_bounds
+from meansend.features.slabs import ROW_CHUNKS, slab_bounds
 
 MAX_POINTS = 8192
 """Points of a per pass: bounds the prefix bitsets to 2 x 8193 x 128 words (17 MB)."""
-ROW_CHUNKS = 64
 _M1 = np.uint64(0x5555555555555555)
 _M2 = np.uint64(0x3333333333333333)
 _M4 = np.uint64(0x0F0F0F0F0F0F0F0F)

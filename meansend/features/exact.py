@@ -10,9 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from meansend.features.bins import ANGLE_PLANES, HistogramLayout
-
-AXIS = {"x": 0, "y": 1, "z": 2}
+from meansend.features.bins import ANGLE_PLANES, AXIS, HistogramLayout
 
 
 def exact_counts(a: np.ndarray, b: np.ndarray, layout: HistogramLayout, *,

@@ -20,12 +20,10 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from meansend.features.bins import ANGLE_PLANES, HistogramLayout
+from meansend.features.bins import ANGLE_PLANES, AXIS, HistogramLayout
 from meansend.features.bitsets import cube_counts
 from meansend.features.slabs import disc_counts
 from meansend.features.wedges import sector_counts
-
-AXIS = {"x": 0, "y": 1, "z": 2}
 
 
 def fast_counts(a: np.ndarray, b: np.ndarray, layout: HistogramLayout) -> dict[str, np.ndarray]:

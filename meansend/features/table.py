@@ -6,6 +6,7 @@ function of its scene's clouds, so the table is the same whatever the number of 
 
 from __future__ import annotations
 
+import functools
 import logging
 import os
 from dataclasses import dataclass
@@ -87,7 +88,7 @@ def featurize(trials: pa.Table, points: pa.Table, config: FeaturizeConfig, *, wo
                  "object's points missing", absent + len(missing), absent, len(missing))
     workers = pool_size(workers, len(scenes), SCENES_PER_WORKER)
     threads = max(1, (os.cpu_count() or 1) // workers)
-    rows = map_chunks(_featurize_chunk, [(s, config, threads) for s in scenes],
+    rows = map_chunks(functools.partial(_featurize_chunk, config=config, threads=threads), scenes,
                       workers=workers, desc="featurize")
     rows_of = [index[s.scene_id] for s in scenes]
     success = trials.column("success").to_numpy(zero_copy_only=False)[rows_of]
@@ -107,12 +108,13 @@ def featurize(trials: pa.Table, points: pa.Table, config: FeaturizeConfig, *, wo
     return pa.Table.from_pydict(columns, schema=schema), scenes
 
 
-def _featurize_chunk(items: list[tuple[SceneClouds, FeaturizeConfig, int]]) -> list[dict]:
+def _featurize_chunk(scenes: list[SceneClouds], *, config: FeaturizeConfig,
+                     threads: int) -> list[dict]:
     """Features of a chunk of scenes (top level: runs in worker processes)."""
+    # with one worker per core, numba's own threads would only oversubscribe the cores
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
     out = []
-    for scene, config, threads in items:
-        # one worker per core already: numba's own threads would only oversubscribe them
-        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    for scene in scenes:
         features = relational_features(scene.other, scene.toy, config)
         pca = features["pca"]
         features["cog_distance"] = float(np.linalg.norm(pca[9:12] - pca[0:3]))

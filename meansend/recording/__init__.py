@@ -17,6 +17,8 @@ import rerun as rr
 from meansend.artifacts import atomic_path
 
 APPLICATION_ID = "meansend"
+# The role colours (RGB) of the point clouds, PCA boxes and segmentation labels, so they match.
+ROLE_COLOURS: dict[str, tuple[int, int, int]] = {"other": (60, 120, 255), "toy": (255, 90, 40)}
 
 
 def recording_id(action: str, scene_id: int) -> str:
@@ -27,6 +29,16 @@ def recording_id(action: str, scene_id: int) -> str:
 def recording_path(directory: str | Path, scene_id: int) -> Path:
     """Where a stage writes its layer of a sample scene: `<directory>/scene-<id>.rrd`."""
     return Path(directory) / f"scene-{int(scene_id)}.rrd"
+
+
+def clear_layer(directory: str | Path) -> Path:
+    """Create a stage's Rerun folder, removing the scene files of an earlier run, so that it
+    holds exactly this run's samples (DVC empties it too, but stages also run on their own)."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    for old in directory.glob("scene-*.rrd"):  # what recording_path names
+        old.unlink()
+    return directory
 
 
 @contextmanager

@@ -9,26 +9,12 @@ Everything is static: the Kinect sees each scene's initial state once, before th
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import rerun as rr
 
+from meansend.recording import ROLE_COLOURS
 from meansend.render import LABELS
 from meansend.sensor.camera import Camera
-
-# Role colours of the annotation context and the point clouds (RGB), the same in every scene
-# whatever the objects' palette colours, so that roles read alike across recordings.
-ROLE_COLOURS: dict[str, tuple[int, int, int]] = {"other": (60, 120, 255), "toy": (255, 90, 40)}
-
-
-def clear_layer(directory: str | Path) -> None:
-    """Create a stage's Rerun folder, removing the scene files of an earlier run, so that it
-    holds exactly this run's samples (DVC empties it too, but stages also run on their own)."""
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    for old in directory.glob("scene-*.rrd"):
-        old.unlink()
 
 
 def log_camera(rec: rr.RecordingStream, camera: Camera) -> None:

@@ -11,9 +11,7 @@ import rerun as rr
 from scipy.spatial.transform import Rotation
 
 from meansend.features import PcaState
-
-# The role colours of the camera layer's point clouds (RGB), so that boxes match their clouds.
-ROLE_COLOURS: dict[str, tuple[int, int, int]] = {"other": (60, 120, 255), "toy": (255, 90, 40)}
+from meansend.recording import ROLE_COLOURS
 
 
 def log_pca_box(rec: rr.RecordingStream, role: str, state: PcaState) -> None:

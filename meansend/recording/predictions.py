@@ -11,7 +11,7 @@ import rerun as rr
 
 from meansend.learning.curves import probability_of_success
 from meansend.learning.spaces import FeatureSet
-from meansend.recording import open_recording, recording_path
+from meansend.recording import clear_layer, open_recording, recording_path
 
 
 def prediction_text(space: str, probability: float, split: str, n_train: int,
@@ -49,8 +49,7 @@ def log_sample_predictions(directory: str | Path, action: str, features: Feature
     Each holds every space's P(success) from its final model (or why there is none).
     Returns the number of recordings written; the folder exists even when it is zero.
     """
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
+    directory = clear_layer(directory)
     where = dict(zip(split.column("scene_id").to_pylist(), split.column("split").to_pylist(),
                      strict=True))
     known = set(features.scene_id.tolist())

@@ -23,14 +23,6 @@ from meansend.world.palette import ROBOT
 from meansend.world.trace import Trace
 
 
-def clear_world_layer(directory: str | Path) -> None:
-    """Create the layer's folder and remove the scene files of an earlier run."""
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    for old in directory.glob("scene-*.rrd"):
-        old.unlink()
-
-
 def _part_boxes(name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Centres (P, 3), half sizes (P, 3) and quaternions (P, 4) of an object's parts
     (cylinders, spheres and meshes by their bounding boxes), in the object's frame."""

@@ -33,6 +33,9 @@ log = logging.getLogger(__name__)
 TABLE_HALF = (1.1, 1.95, 0.025)  # x from -0.3 to 1.9 m: the half disc of radius 1.8 m fits
 TABLE_CENTRE = (0.8, 0.0, -0.025)
 FLOOR_Z = -0.75
+# What a Simulator reads of SimulateConfig before any arm moves: all that the render stage
+# depends on (its dvc.yaml params list them too; a config test checks that they agree).
+SIMULATOR_KEYS = ("time_step", "solver_iterations", "robot_scale", "table_friction")
 
 
 class Simulator:
