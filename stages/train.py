@@ -41,8 +41,7 @@ def main(args: argparse.Namespace) -> None:
 
     models = fit_final(features, pool, train.spaces, train.estimator, action=args.action,
                        seed=cfg.seed)
-    save_models(args.models, models, train.spaces, train.estimator, len(pool),
-                {s: features.dimension(s) for s in train.spaces})
+    save_models(args.models, models, train.spaces, train.estimator, len(pool), features)
     params = section_hash_input(cfg, "seed", "train")
     write_table(args.predictions, predictions_table(features, test, models, train.spaces),
                 params=params, metadata={"meansend.action": args.action})

@@ -31,7 +31,7 @@ def layout(other, toy, other_xy, toy_xy, *, toy_z=0.01, other_z=0.01, other_yaw=
 
 def act(sim, action: str, scene_layout: Layout):
     cfg = ACTION_SCHEMAS[action]()
-    scene = build_scene(sim, scene_layout, rake=cfg.partner == "rake")
+    scene = build_scene(sim, scene_layout)
     assert scene.settled
     return PROGRAMS[action](Trial(sim, scene, cfg, scene.arm))
 

@@ -7,7 +7,9 @@ import math
 import numpy as np
 import pytest
 
+from meansend import features
 from meansend.config import ConfigError
+from meansend.config.featurize import METHODS as config_methods
 from meansend.config.featurize import FeaturizeConfig
 from meansend.features import FeatureError, pca_state, relational_features
 from meansend.features.bins import HistogramLayout
@@ -131,6 +133,11 @@ def test_bad_clouds_are_one_line_errors(bad, message):
 def test_unknown_method_is_a_config_error():
     with pytest.raises(ConfigError, match="method: must be one of fast, exact"):
         FeaturizeConfig(method="sampled")
+
+
+def test_the_config_names_the_methods_features_has():
+    # the config cannot import meansend.features (numba) to check a method, so it keeps the names
+    assert set(config_methods) == set(features.METHODS)
 
 
 def box_points(size, yaw: float, centre) -> np.ndarray:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pybullet
 import pytest
-from pybullet_utils.bullet_client import BulletClient
 
 from meansend.config.render import CameraConfig, LightConfig, NoiseConfig
 from meansend.config.segment import SegmentConfig
@@ -25,6 +24,7 @@ from meansend.segmentation import (
 )
 from meansend.sensor import camera_from_config, read_out, render_view
 from meansend.world import palette
+from meansend.world.bullet import BulletClient, connect_direct
 
 KNOWN = [*palette.PALETTE.values(), palette.TABLE, palette.FLOOR, palette.ROBOT]
 TARGETS = {"other": palette.OTHER["blue"], "toy": palette.TOY["red"]}
@@ -97,7 +97,7 @@ def test_bad_segment_config_names_the_key() -> None:
 
 @pytest.fixture
 def client():
-    c = BulletClient(connection_mode=pybullet.DIRECT)
+    c = connect_direct()
     yield c
     c.disconnect()
 

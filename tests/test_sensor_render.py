@@ -7,17 +7,17 @@ import dataclasses
 import numpy as np
 import pybullet
 import pytest
-from pybullet_utils.bullet_client import BulletClient
 
 from meansend.config.render import CameraConfig, LightConfig, NoiseConfig, RenderConfig
 from meansend.sensor import backproject, camera_from_config, read_out, render_view
+from meansend.world.bullet import BulletClient, connect_direct
 
 LIGHT = LightConfig()
 
 
 @pytest.fixture
 def client():
-    c = BulletClient(connection_mode=pybullet.DIRECT)
+    c = connect_direct()
     yield c
     c.disconnect()
 

@@ -78,7 +78,7 @@ def _layout(other="bowl", toy="die", toy_xy=(0.7, 0.0), toy_z=0.09) -> Layout:
 
 
 def test_a_dropped_toy_settles_inside_the_bowl(sim) -> None:
-    scene = build_scene(sim, _layout(), rake=False)
+    scene = build_scene(sim, _layout())
     assert scene.settled
     assert np.linalg.norm(scene.toy_position[:2] - [0.7, 0.0]) < 0.03
     assert scene.toy_position[2] < OBJECTS["bowl"].rim
@@ -86,7 +86,7 @@ def test_a_dropped_toy_settles_inside_the_bowl(sim) -> None:
 
 
 def test_rebuild_reproduces_the_settled_state_exactly(sim) -> None:
-    scene = build_scene(sim, _layout(), rake=False)
+    scene = build_scene(sim, _layout())
     trial = {"other_name": "bowl", "other_category": "base", "toy_name": "die",
              "other_color": scene.other_color, "toy_color": scene.toy_color,
              "other_position": scene.other_position, "other_orientation": scene.other_orientation,
@@ -108,7 +108,7 @@ def test_rebuild_reproduces_the_settled_state_exactly(sim) -> None:
 def test_rake_scenes_hold_the_rake_at_the_flange(sim) -> None:
     layout = Layout("behind", "T-rake", "small cube", palette.OTHER["blue"], palette.TOY["red"],
                     np.array([0.5, 0.0]), 0.0, 0.26, np.array([0.8, 0.0]), 0.0, 0.01)
-    scene = build_scene(sim, layout, rake=True)
+    scene = build_scene(sim, layout)
     assert scene.settled
     tcp, _ = scene.arm.tcp()
     np.testing.assert_allclose(scene.other_position, tcp, atol=0.005)

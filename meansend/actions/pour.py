@@ -13,11 +13,9 @@ from meansend.actions.rim import rim_grasp
 def run(trial: Trial) -> Outcome:
     cfg = trial.cfg
     held = rim_grasp(trial)
-    pos, orn = trial.arm.tcp()
-    up = pos + np.array([0.0, 0.0, cfg.lift_height])
-    trial.move(up, orn, speed=WORK_SPEED)
+    up, orn = trial.rise(cfg.lift_height, WORK_SPEED)
     # the grasp's closing axis: radial for round bases, across the gripped wall otherwise
-    axis = np.array(trial.sim.client.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 1]
+    axis = trial.arm.closing_axis(orn)
     half = math.radians(cfg.tilt_deg) / 2
     turn = (*(axis * math.sin(half)), math.cos(half))
     _, tilted = trial.sim.client.multiplyTransforms((0, 0, 0), turn, (0, 0, 0), orn)

@@ -117,18 +117,24 @@ class Trial:
         self.tool_pose = self.arm.tcp()
         return motion
 
+    def rise(self, dz: float, speed: float) -> tuple[np.ndarray, np.ndarray]:
+        """Straight up by `dz` metres from where the tool is, at `speed` m/s; returns the
+        tool pose aimed at (position (3,), quaternion (4,))."""
+        pos, orn = self.arm.tcp()
+        up = pos + np.array([0.0, 0.0, dz])
+        self.move(up, orn, speed=speed)
+        return up, orn
+
     def lift_and_measure(self, height: float, wait_steps: int) -> float:
         """Raise the held object straight up by `height` metres at work speed, let the scene
         rest `wait_steps` steps, and return how far the toy rose (metres) since the start."""
-        pos, orn = self.arm.tcp()
-        self.move(pos + np.array([0.0, 0.0, height]), orn, speed=WORK_SPEED)
+        self.rise(height, WORK_SPEED)
         self.arm.wait(wait_steps)
         return float(self.sim.pose(self.toy)[0][2] - self.scene.toy_position[2])
 
     def retreat(self, dz: float = 0.1) -> None:
         """Straight up by `dz` metres from where the tool is."""
-        pos, orn = self.arm.tcp()
-        self.move(pos + np.array([0.0, 0.0, dz]), orn, speed=self.sim.cfg.descend_speed)
+        self.rise(dz, self.sim.cfg.descend_speed)
 
 
 def yaw_of(direction: np.ndarray) -> float:

@@ -47,8 +47,9 @@ def fit_final(features: FeatureSet, pool_rows: np.ndarray, spaces: list[str],
 
 
 def save_models(directory: str | Path, models: dict[str, Any], spaces: list[str],
-                estimator: dict[str, Any], n_train: int, dimensions: dict[str, int]) -> None:
-    """`<space>.joblib` per fitted model, and `manifest.json` saying what each file holds.
+                estimator: dict[str, Any], n_train: int, features: FeatureSet) -> None:
+    """`<space>.joblib` per fitted model, and `manifest.json` saying what each file holds
+    (the width of each space from `features`).
 
     The manifest is written whatever was fitted, so the folder always exists and says why
     a space has no model.
@@ -59,7 +60,7 @@ def save_models(directory: str | Path, models: dict[str, Any], spaces: list[str]
         with atomic_path(directory / f"{space}.joblib") as tmp:
             joblib.dump(model, tmp)
     manifest = {space: {"fitted": space in models, "file": f"{space}.joblib" if space in models
-                        else None, "n_train": n_train, "n_features": dimensions[space],
+                        else None, "n_train": n_train, "n_features": features.dimension(space),
                         "estimator": json.loads(json.dumps(estimator, default=str))}
                 for space in spaces}
     write_json(directory / "manifest.json", manifest)

@@ -178,14 +178,20 @@ class Arm:
         self._fingers(0.0)
         self.sim.step(steps)
 
+    def closing_axis(self, orientation=None) -> np.ndarray:
+        """(3,) unit vector, robot frame: the axis the fingers close along (the tool's y) at
+        the tool `orientation` (a quaternion; the tool's present one if None)."""
+        if orientation is None:
+            orientation = self.tcp()[1]
+        return np.array(self.sim.client.getMatrixFromQuaternion(orientation)).reshape(3, 3)[:, 1]
+
     def close_on(self, body: int, steps: int = 60) -> bool:
         """Close the fingers; True (and the object held) if both press on `body` from
         opposite sides along the closing axis."""
         self._fingers(0.0)
         self.sim.step(steps)
         c = self.sim.client
-        _, orn = self.tcp()
-        axis = np.array(c.getMatrixFromQuaternion(orn)).reshape(3, 3)[:, 1]
+        axis = self.closing_axis()
         pressing = []
         for finger, sign in zip(self.joints.fingers, (1.0, -1.0), strict=True):
             points = c.getContactPoints(bodyA=self.body, bodyB=body, linkIndexA=finger)

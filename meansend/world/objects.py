@@ -49,7 +49,7 @@ class ObjectSpec:
     @functools.cached_property
     def bounds(self) -> np.ndarray:
         """(2, 3) float64, metres, object frame: the min and max corner of all parts."""
-        return _parts_bounds(self.parts)
+        return _bounds(self.footprint)
 
     @functools.cached_property
     def footprint(self) -> np.ndarray:
@@ -107,8 +107,8 @@ def _part_points(part: Part) -> np.ndarray:
     return local @ _rot(part.rpy).T + np.array(part.xyz)
 
 
-def _parts_bounds(parts) -> np.ndarray:
-    points = np.concatenate([_part_points(p) for p in parts])
+def _bounds(points: np.ndarray) -> np.ndarray:
+    """(2, 3): the min and max corner of `points` (K, 3)."""
     return np.stack([points.min(axis=0), points.max(axis=0)])
 
 
@@ -161,7 +161,7 @@ def _mesh(file: str, scale: float, rpy=(math.pi / 2, 0.0, 0.0)) -> Part:
     """A pybullet_data mesh, shifted so that its footprint is centred and its bottom at z = 0."""
     path = str(Path(pybullet_data.getDataPath()) / file)
     part = Part("mesh", (scale, scale, scale), (0.0, 0.0, 0.0), rpy, path)
-    lo, hi = _parts_bounds((part,))
+    lo, hi = _bounds(_part_points(part))
     shift = (-(lo[0] + hi[0]) / 2, -(lo[1] + hi[1]) / 2, -lo[2])
     return Part("mesh", part.size, shift, rpy, path)
 

@@ -32,15 +32,16 @@ NEEDED = ("other_name", "other_category", "toy_name", "other_color", "toy_color"
 
 @dataclass(frozen=True)
 class Scenery:
-    """What the last rebuild left in a Simulator's world.
+    """What the last rebuild left in a Simulator's world: the body ids of "table", "floor",
+    "robot", "other" and "toy", and the robot's joints."""
 
-    gripper: the robot carries the gripper (False: the bare flange of the rake actions);
-    bodies: body ids of "table", "floor", "robot", "other", "toy"; joints: the robot's.
-    """
-
-    gripper: bool
     bodies: dict[str, int]
     joints: RobotJoints
+
+    @property
+    def gripper(self) -> bool:
+        """The robot carries the gripper (False: the bare flange of the rake actions)."""
+        return bool(self.joints.fingers)
 
 
 def rebuild(sim: Simulator, trial: Mapping[str, Any]) -> dict[str, int]:
@@ -69,7 +70,7 @@ def rebuild(sim: Simulator, trial: Mapping[str, Any]) -> dict[str, int]:
         bodies[role] = sim.load_object(trial[f"{role}_name"], colour,
                                        np.asarray(trial[f"{role}_position"], dtype=np.float64),
                                        np.asarray(trial[f"{role}_orientation"], dtype=np.float64))
-    sim.scenery = Scenery(gripper, dict(bodies), joints)
+    sim.scenery = Scenery(dict(bodies), joints)
     return bodies
 
 

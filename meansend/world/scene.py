@@ -136,6 +136,16 @@ def _near_xy(rng, sim_cfg, cfg: ActionConfig, outline: np.ndarray, toy: str, toy
     return fallback()
 
 
+def _toy_beside(rng, sim_cfg, cfg: ActionConfig, layout: str, toy: str, toy_yaw: float,
+                outline: np.ndarray, avoid_xy: np.ndarray, avoid_r: float) -> np.ndarray:
+    """The toy's position for a `beside` draw, clear of the circle (`avoid_xy`, `avoid_r`),
+    or for a `near` one right next to `outline` (K, 2) (`beside` if nothing near fits)."""
+    beside = functools.partial(_beside_xy, rng, sim_cfg, avoid_xy, avoid_r, footprint_radius(toy))
+    if layout == NEAR:
+        return _near_xy(rng, sim_cfg, cfg, outline, toy, toy_yaw, beside)
+    return beside()
+
+
 def _place_base(rng, sim_cfg, cfg: ActionConfig, layout: str, other: str, toy: str):
     """Poses (xy, yaw, bottom z) of a base and its toy for the drawn layout."""
     bearing_max = math.radians(sim_cfg.max_bearing_deg)
@@ -163,10 +173,8 @@ def _place_base(rng, sim_cfg, cfg: ActionConfig, layout: str, other: str, toy: s
         t_xy = _polar(r, bearing + rng.uniform(-0.5, 0.5) * footprint_radius(other) / r)
         t_z = sim_cfg.drop_height
     else:
-        beside = functools.partial(_beside_xy, rng, sim_cfg, o_xy, footprint_radius(other),
-                                   footprint_radius(toy))
-        t_xy = (_near_xy(rng, sim_cfg, cfg, outline_xy(other, o_xy, o_yaw), toy, t_yaw, beside)
-                if layout == NEAR else beside())
+        t_xy = _toy_beside(rng, sim_cfg, cfg, layout, toy, t_yaw, outline_xy(other, o_xy, o_yaw),
+                           o_xy, footprint_radius(other))
         t_z = sim_cfg.drop_height
     return o_xy, o_yaw, sim_cfg.drop_height, t_xy, t_yaw, t_z
 
@@ -187,10 +195,8 @@ def _place_obstacle(rng, sim_cfg, cfg: ActionConfig, layout: str, other: str, to
         o_xy = _polar(rng.uniform(sim_cfg.min_radius, sim_cfg.max_radius),
                       rng.uniform(-bearing_max, bearing_max))
         o_yaw = rng.uniform(-math.pi, math.pi)
-        beside = functools.partial(_beside_xy, rng, sim_cfg, o_xy, footprint_radius(other),
-                                   footprint_radius(toy))
-        t_xy = (_near_xy(rng, sim_cfg, cfg, outline_xy(other, o_xy, o_yaw), toy, t_yaw, beside)
-                if layout == NEAR else beside())
+        t_xy = _toy_beside(rng, sim_cfg, cfg, layout, toy, t_yaw, outline_xy(other, o_xy, o_yaw),
+                           o_xy, footprint_radius(other))
     return o_xy, o_yaw, sim_cfg.drop_height, t_xy, t_yaw, sim_cfg.drop_height
 
 
@@ -217,11 +223,9 @@ def _place_rake(rng, sim_cfg, cfg: ActionConfig, layout: str, other: str, toy: s
                       rng.uniform(-bearing_max, bearing_max))
         yaw = math.atan2(m_xy[1], m_xy[0]) + rng.uniform(-0.2, 0.2)
         centre = m_xy + _polar(head / 2, yaw)
-        beside = functools.partial(_beside_xy, rng, sim_cfg, centre, head / 2 + 0.1,
-                                   footprint_radius(toy))
         # the tines are what touches a toy: `near` places it next to the head
-        t_xy = (_near_xy(rng, sim_cfg, cfg, outline_xy(other, m_xy, yaw, head=True), toy, t_yaw,
-                         beside) if layout == NEAR else beside())
+        t_xy = _toy_beside(rng, sim_cfg, cfg, layout, toy, t_yaw,
+                           outline_xy(other, m_xy, yaw, head=True), centre, head / 2 + 0.1)
     return m_xy, yaw, mount_z, t_xy, t_yaw, sim_cfg.drop_height
 
 
@@ -279,8 +283,10 @@ def draw_layout(rng: np.random.Generator, sim_cfg, cfg: ActionConfig) -> Layout:
     return Layout(layout, other, toy, other_colour, toy_colour, *placed)
 
 
-def build_scene(sim: Simulator, layout: Layout, *, rake: bool, attempt: int = 1) -> Scene:
+def build_scene(sim: Simulator, layout: Layout, *, attempt: int = 1) -> Scene:
     """Reset `sim`, build `layout` (the robot at home, or holding the rake), let it settle."""
+    category = _category(layout.other)
+    rake = category == "rake"
     bodies = sim.reset()
     arm = Arm.load(sim, gripper=not rake)
     bodies["robot"] = arm.body
@@ -300,9 +306,9 @@ def build_scene(sim: Simulator, layout: Layout, *, rake: bool, attempt: int = 1)
     settled, steps = _settle(sim, bodies)
     o_pos, o_orn = sim.pose(bodies["other"])
     t_pos, t_orn = sim.pose(bodies["toy"])
-    return Scene(layout.placement, layout.other, "rake" if rake else _category(layout.other),
-                 layout.toy, layout.other_colour, layout.toy_colour, o_pos, o_orn, t_pos,
-                 t_orn, arm.joint_positions(), settled, attempt, steps, bodies, arm)
+    return Scene(layout.placement, layout.other, category, layout.toy, layout.other_colour,
+                 layout.toy_colour, o_pos, o_orn, t_pos, t_orn, arm.joint_positions(), settled,
+                 attempt, steps, bodies, arm)
 
 
 def _category(name: str) -> str:
@@ -314,7 +320,7 @@ def sample_scene(sim: Simulator, cfg: ActionConfig, rng: np.random.Generator) ->
     scene = None
     for attempt in range(1, sim.cfg.settle_attempts + 1):
         layout = draw_layout(rng, sim.cfg, cfg)
-        scene = build_scene(sim, layout, rake=cfg.partner == "rake", attempt=attempt)
+        scene = build_scene(sim, layout, attempt=attempt)
         if scene.settled:
             break
     return scene
