@@ -3,8 +3,10 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := .make
-# uv resolves and installs from PyPI as pip does, in a third of the time: 28 s against 92 s
-# for this project from an empty cache on two cores.
+# uv resolves and installs from PyPI as pip does: 37 s against pip's 92 s from an empty cache
+# on two cores. --compile-bytecode, as pip does by default: where PYTHONDONTWRITEBYTECODE is set
+# (CI machines, containers) Python would otherwise compile numpy, scipy, sklearn and the rest
+# again in every stage process (a default run without it took 1114 s here, not 949).
 UV_VERSION := 0.13.14
 
 .PHONY: setup repro tiny test lint clean
@@ -12,7 +14,7 @@ UV_VERSION := 0.13.14
 $(STAMP)/installed: pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check uv==$(UV_VERSION)
-	$(BIN)/uv pip install --quiet --python $(BIN)/python -e '.[dev]'
+	$(BIN)/uv pip install --quiet --compile-bytecode --python $(BIN)/python -e '.[dev]'
 	@mkdir -p $(STAMP) && touch $@
 
 setup: $(STAMP)/installed

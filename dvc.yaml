@@ -2,6 +2,9 @@
 # Per-action stages fan out with `foreach` over `actions`; each lists exactly the params it
 # reads, so changing one action's params makes only that action's chain (and the
 # cross-action stages) stale. Rerun recordings are `cache: false` and no stage depends on them.
+# Code deps: each stage's own part of meansend (docs/CONTRACTS.md), its config module included.
+# The foundation (meansend/config/__init__.py and root.py, artifacts, parallel, seeding, stage)
+# is in no stage's deps: after changing it, `dvc repro -f` reruns everything.
 stages:
   simulate:
     foreach: ${actions}
@@ -46,6 +49,7 @@ stages:
         - meansend/sensor
         - meansend/render.py
         - meansend/world
+        - meansend/config/render.py
         - ${paths.simulate}/${key}/trials.parquet
       params:
         - seed
@@ -78,6 +82,7 @@ stages:
         - meansend/render.py
         - meansend/sensor
         - meansend/world/palette.py
+        - meansend/config/segment.py
         - ${paths.simulate}/${key}/trials.parquet
         - ${paths.render}/${key}/frames.parquet
       params:
@@ -127,6 +132,7 @@ stages:
       deps:
         - stages/balance.py
         - meansend/learning
+        - meansend/config/learning.py
         - ${paths.featurize}/${key}/features.parquet
       params:
         - seed
@@ -151,6 +157,7 @@ stages:
       deps:
         - stages/train.py
         - meansend/learning
+        - meansend/config/learning.py
         - meansend/recording/predictions.py
         - ${paths.featurize}/${key}/features.parquet
         - ${paths.balance}/${key}/split.parquet
@@ -176,6 +183,7 @@ stages:
     deps:
       - stages/evaluate.py
       - meansend/learning
+      - meansend/config/learning.py
       - ${paths.reports}/train
     params:
       - evaluate
@@ -203,6 +211,7 @@ stages:
     deps:
       - stages/correlate.py
       - meansend/learning
+      - meansend/config/learning.py
       - ${paths.train}
       - ${paths.featurize}
     params:
