@@ -20,8 +20,8 @@ import numpy as np
 from meansend.config.featurize import FeaturizeConfig
 
 ANGLE_PLANES = (("y", "x"), ("z", "x"), ("z", "y"))
-AXIS = {"x": 0, "y": 1, "z": 2}  # column of each coordinate in an (N, 3) cloud
 """The 1D angle histograms: atan2(dy, dx) in XY, atan2(dz, dx) in XZ, atan2(dz, dy) in YZ."""
+AXIS = {"x": 0, "y": 1, "z": 2}  # column of each coordinate in an (N, 3) cloud
 
 
 @dataclass(frozen=True)
