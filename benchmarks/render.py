@@ -4,7 +4,10 @@
 
 Renders scenes (the first rows of a trials.parquet, or hand-made ones on the table) at the
 params' resolution in one process and prints the time per frame of the rebuild, the
-TinyRenderer call, the depth noise model and the colour noise.
+TinyRenderer call, the depth noise model and the colour noise. TinyRenderer is timed both
+ways, as a ratio measured on the same scenes: one pass over the whole world (the baseline),
+and the render stage's way, the robot and objects alone composited over the table and floor
+drawn once (`meansend.render.static_background`).
 """
 
 from __future__ import annotations
@@ -16,8 +19,9 @@ import numpy as np
 
 from meansend.artifacts import read_table
 from meansend.config import load_params
+from meansend.render import STATIC, RenderJob, static_background
 from meansend.seeding import scene_rng
-from meansend.sensor import camera_from_config, render_view
+from meansend.sensor import camera_from_config, capture, composite, render_view, true_view
 from meansend.sensor.noise import kinect_depth, noisy_colour
 from meansend.world import Simulator, palette, rebuild
 
@@ -55,8 +59,14 @@ def main() -> None:
     else:
         trials = handmade_trials(args.frames)
     camera = camera_from_config(cfg.render.camera)
-    times = {"rebuild": [], "tinyrenderer": [], "depth noise": [], "colour noise": []}
-    with Simulator(cfg.simulate, visual=True) as sim:
+    job = RenderJob(cfg.seed, "benchmark", cfg.simulate, cfg.render)
+    t0 = time.perf_counter()
+    background = static_background(job, camera)
+    once = time.perf_counter() - t0
+    times = {"rebuild": [], "tinyrenderer": [], "two-pass": [], "depth noise": [],
+             "colour noise": []}
+    with Simulator(cfg.simulate, visual=True) as sim, \
+            Simulator(cfg.simulate, visual=True) as moving:
         for trial in trials:
             rng = scene_rng(cfg.seed, "benchmark", int(trial["scene_id"]), stream="render")
             t0 = time.perf_counter()
@@ -68,14 +78,30 @@ def main() -> None:
             t3 = time.perf_counter()
             noisy_colour(view.colour, cfg.render.noise.colour, rng)
             t4 = time.perf_counter()
-            for key, dt in zip(times, (t1 - t0, t2 - t1, t3 - t2, t4 - t3), strict=True):
+            bodies = rebuild(moving, trial)
+            t5 = time.perf_counter()
+            if background is not None:
+                for name in STATIC:
+                    moving.client.changeVisualShape(bodies[name], -1, rgbaColor=(0, 0, 0, 0))
+                true_view(composite(capture(moving.client, camera, cfg.render.light), background),
+                          camera)
+            t6 = time.perf_counter()
+            for key, dt in zip(times, (t1 - t0, t2 - t1, t6 - t5, t3 - t2, t4 - t3), strict=True):
                 times[key].append(1000.0 * dt)
     k = camera.intrinsics
+    median = {key: float(np.median(values)) for key, values in times.items()}
     print(f"render: {len(trials)} frames at {k.width} x {k.height}, one process")
-    for key, values in times.items():
-        print(f"  {key:<14} {np.median(values):7.1f} ms/frame (median)")
-    total = np.sum([np.median(v) for v in times.values()])
-    print(f"  {'total':<14} {total:7.1f} ms/frame")
+    for key, value in median.items():
+        note = "  (robot and objects, over the table and floor)" if key == "two-pass" else ""
+        print(f"  {key:<14} {value:7.1f} ms/frame (median){note}")
+    if background is None:
+        print("  shadows are on: the render stage draws every frame in one pass")
+        return
+    print(f"  background     {1000.0 * once:7.1f} ms once per worker")
+    print(f"  one pass / two-pass: {median['tinyrenderer'] / median['two-pass']:.2f}x")
+    stage = median["rebuild"] + median["two-pass"] + median["depth noise"] + median["colour noise"]
+    print(f"  total          {stage:7.1f} ms/frame as the render stage does it "
+          f"({stage + median['tinyrenderer'] - median['two-pass']:.1f} in one pass)")
 
 
 if __name__ == "__main__":

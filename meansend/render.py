@@ -23,7 +23,7 @@ from meansend.errors import ArtifactError
 from meansend.parallel import imap_chunks
 from meansend.seeding import scene_rng
 from meansend.sensor.camera import Camera, CameraPose, Intrinsics, camera_from_config
-from meansend.sensor.kinect import read_out, render_view
+from meansend.sensor.kinect import RawView, capture, composite, read_out, true_view
 from meansend.world import rebuild
 from meansend.world.simulator import Simulator
 
@@ -51,9 +51,13 @@ LAYOUT = ("depth: float32 little-endian (height, width) metres, optical-frame z,
 # stays bounded (about 2.5 MB a frame at 640 x 480). Row groups have a size of their own.
 SCENES_PER_CHUNK = 8
 FRAMES_PER_ROW_GROUP = 32
-# A frame takes 0.04 s (320 x 240) to 0.12 s (640 x 480); a spawned worker takes about a
-# second to import, connect and build the robot. Fewer frames per worker stay in this process.
+# A frame takes 0.04 s (320 x 240) to 0.06 s (640 x 480) (benchmarks/render.py); a spawned
+# worker takes about a second to import, connect and build the robot. Fewer frames per
+# worker stay in this process.
 SCENES_PER_WORKER = 24
+
+STATIC = ("table", "floor")  # the bodies that `static_background` draws once
+_BACKGROUNDS: dict[str, RawView] = {}  # static_background's, by camera and light
 
 
 @dataclass(frozen=True)
@@ -85,21 +89,50 @@ def ground_truth_mask(body: np.ndarray, bodies: Mapping[str, int]) -> np.ndarray
     return mask
 
 
-def render_scene(sim: Simulator, trial: Mapping[str, Any], camera: Camera, job: RenderJob) -> Frame:
-    """Rebuild one trial's initial state in `sim` (a visual Simulator) and read the Kinect."""
+def render_scene(sim: Simulator, trial: Mapping[str, Any], camera: Camera, job: RenderJob,
+                 background: RawView | None = None) -> Frame:
+    """Rebuild one trial's initial state in `sim` (a visual Simulator) and read the Kinect.
+
+    With `background` (see `static_background`), the table and floor are hidden and only the
+    robot and the two objects are drawn, then composited over it.
+    """
     scene_id = int(trial["scene_id"])
     bodies = rebuild(sim, trial)
-    view = render_view(sim.client, camera, job.render.light)
+    if background is None:
+        raw = capture(sim.client, camera, job.render.light)
+    else:
+        for name in STATIC:
+            sim.client.changeVisualShape(bodies[name], -1, rgbaColor=(0.0, 0.0, 0.0, 0.0))
+        raw = composite(capture(sim.client, camera, job.render.light), background)
+    view = true_view(raw, camera)
     frame = read_out(view, camera, job.render.noise, scene_rng(job.seed, job.action, scene_id,
                                                                 stream="render"))
     return Frame(scene_id, frame.depth, frame.colour, ground_truth_mask(view.body, bodies))
 
 
+def static_background(job: RenderJob, camera: Camera) -> RawView | None:
+    """TinyRenderer's image of the table and the floor alone, made once per process.
+
+    They never move and the camera never moves, and drawing them is most of TinyRenderer's
+    time (they fill most of the image): each scene draws only its robot and objects and is
+    composited over this. None with shadows on, since then the objects shade the table.
+    """
+    if job.render.light.shadow:
+        return None
+    key = repr((job.render.camera, job.render.light))
+    if key not in _BACKGROUNDS:
+        with Simulator(job.simulate, visual=True) as sim:
+            sim.reset()
+            _BACKGROUNDS[key] = capture(sim.client, camera, job.render.light)
+    return _BACKGROUNDS[key]
+
+
 def render_chunk(job: RenderJob, trials: list[Mapping[str, Any]]) -> list[Frame]:
     """Render a chunk of trials with one visual Simulator (one pybullet client)."""
     camera = camera_from_config(job.render.camera)
+    background = static_background(job, camera)
     with Simulator(job.simulate, visual=True) as sim:
-        return [render_scene(sim, trial, camera, job) for trial in trials]
+        return [render_scene(sim, trial, camera, job, background) for trial in trials]
 
 
 def render_frames(trials: Sequence[Mapping[str, Any]], job: RenderJob, *,

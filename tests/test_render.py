@@ -14,6 +14,7 @@ from meansend.config.simulate import SimulateConfig
 from meansend.errors import ArtifactError
 from meansend.render import (
     FRAMES_SCHEMA,
+    STATIC,
     RenderJob,
     camera_from_metadata,
     camera_metadata,
@@ -21,9 +22,12 @@ from meansend.render import (
     frames_table,
     render_chunk,
     render_frames,
+    render_scene,
+    static_background,
 )
-from meansend.sensor import camera_from_config
+from meansend.sensor import camera_from_config, capture
 from meansend.world import palette
+from meansend.world.simulator import Simulator
 
 SMALL = CameraConfig(width=160, height=120, focal_px=145.0)
 JOB = RenderJob(seed=3, action="pull", simulate=SimulateConfig(),
@@ -97,3 +101,36 @@ def test_render_is_deterministic_across_workers_and_scene_order(frames, monkeypa
     assert frames_table(alone).equals(table.slice(2))
     other_seed = render_chunk(dataclasses.replace(JOB, seed=4), TRIALS[:1])
     assert other_seed[0].depth.tobytes() != frames[0].depth.tobytes()
+
+
+def test_static_background_composite_is_the_one_pass_render() -> None:
+    # At the Kinect's own resolution, where the objects' contact edges cover the most pixels.
+    job = dataclasses.replace(JOB, render=RenderConfig())
+    camera = camera_from_config(job.render.camera)
+    background = static_background(job, camera)
+    assert background is static_background(job, camera)  # made once per process
+    assert set(np.unique(background.body)) <= {-1, 0, 1}  # the table and the floor alone
+    rake = {**trial(3, "T-rake", (0.7, 0.1, 0.26), "ball", (0.9, -0.1, 0.0)),
+            "other_category": "rake", "robot_joints": [0.3, -0.4, -0.6, 0.1, 0.9, -0.2]}
+    differing = []
+    with Simulator(job.simulate, visual=True) as one_pass, \
+            Simulator(job.simulate, visual=True) as two_pass:
+        for row in [*TRIALS, rake]:
+            frame = render_scene(two_pass, row, camera, job, background)
+            truth = render_scene(one_pass, row, camera, job)
+            # what the second pass drew: the robot and the objects, not the table or the floor
+            drawn = capture(two_pass.client, camera, job.render.light).body
+            assert not np.isin(drawn, [two_pass.scenery.bodies[name] for name in STATIC]).any()
+            assert {1, 2} <= set(np.unique(frame.mask))
+            differing.append(int((frame.colour != truth.colour).any(axis=-1).sum()))
+            assert (frame.mask != truth.mask).sum() <= 2
+            np.testing.assert_array_equal(np.isnan(frame.depth), np.isnan(truth.depth))
+    # where an object stands on the table the two depths agree to float rounding: a pixel or
+    # two may go either way, nothing more
+    assert max(differing) <= 2, differing
+
+
+def test_static_background_is_off_with_shadows() -> None:
+    light = dataclasses.replace(RenderConfig().light, shadow=True)
+    job = dataclasses.replace(JOB, render=dataclasses.replace(JOB.render, light=light))
+    assert static_background(job, camera_from_config(SMALL)) is None

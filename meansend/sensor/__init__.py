@@ -9,7 +9,17 @@ from meansend.sensor.camera import (
     metric_depth,
     project,
 )
-from meansend.sensor.kinect import KinectFrame, TrueView, read_out, render_view
+from meansend.sensor.kinect import (
+    KinectFrame,
+    RawView,
+    TrueView,
+    capture,
+    composite,
+    read_out,
+    render_view,
+    true_view,
+)
 
-__all__ = ["Camera", "CameraPose", "Intrinsics", "KinectFrame", "TrueView", "backproject",
-           "camera_from_config", "metric_depth", "project", "read_out", "render_view"]
+__all__ = ["Camera", "CameraPose", "Intrinsics", "KinectFrame", "RawView", "TrueView", "backproject",
+           "camera_from_config", "capture", "composite", "metric_depth", "project", "read_out",
+           "render_view", "true_view"]

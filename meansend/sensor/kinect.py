@@ -31,8 +31,18 @@ class KinectFrame:
     colour: np.ndarray
 
 
-def render_view(client: BulletClient, camera: Camera, light: LightConfig) -> TrueView:
-    """Render the world of `client` from `camera` with TinyRenderer (no GPU, no window)."""
+@dataclass(frozen=True)
+class RawView:
+    """TinyRenderer's own buffers: colour (H, W, 3) uint8 RGB, zbuffer (H, W) float32 in
+    [0, 1] (1: nothing hit), body (H, W) int32 pybullet body unique id (-1: none)."""
+
+    colour: np.ndarray
+    zbuffer: np.ndarray
+    body: np.ndarray
+
+
+def capture(client: BulletClient, camera: Camera, light: LightConfig) -> RawView:
+    """TinyRenderer's image of the world of `client` from `camera` (no GPU, no window)."""
     k = camera.intrinsics
     _, _, rgba, buffer, seg = client.getCameraImage(
         k.width, k.height, view_matrix(camera.pose), projection_matrix(k),
@@ -44,7 +54,30 @@ def render_view(client: BulletClient, camera: Camera, light: LightConfig) -> Tru
     seg = np.reshape(np.asarray(seg, dtype=np.int32), (k.height, k.width))
     # Without the link-index flag the buffer holds body ids; keep the low 24 bits regardless.
     body = np.where(seg < 0, -1, seg & 0xFFFFFF).astype(np.int32)
-    return TrueView(metric_depth(buffer, k), np.ascontiguousarray(rgba[..., :3]), body)
+    return RawView(np.ascontiguousarray(rgba[..., :3]), buffer, body)
+
+
+def composite(front: RawView, back: RawView) -> RawView:
+    """One image of two sets of bodies that were rendered apart, by the same camera and light:
+    at each pixel the nearer surface, which is the depth test TinyRenderer does when it draws
+    them together. Without shadows a surface's shading does not depend on any other body, so
+    this is the one-pass image, except where two surfaces touch: there the two depths agree
+    to float rounding and either may win (ties go to `front`), about one pixel in ten scenes
+    at 640 x 480 (tests/test_render.py counts them)."""
+    near = front.zbuffer <= back.zbuffer
+    return RawView(np.where(near[..., None], front.colour, back.colour),
+                   np.where(near, front.zbuffer, back.zbuffer),
+                   np.where(near, front.body, back.body))
+
+
+def true_view(raw: RawView, camera: Camera) -> TrueView:
+    """The noise-free view of a raw render: metric depth, NaN outside the sensor's range."""
+    return TrueView(metric_depth(raw.zbuffer, camera.intrinsics), raw.colour, raw.body)
+
+
+def render_view(client: BulletClient, camera: Camera, light: LightConfig) -> TrueView:
+    """Render the world of `client` from `camera` with TinyRenderer (no GPU, no window)."""
+    return true_view(capture(client, camera, light), camera)
 
 
 def read_out(view: TrueView, camera: Camera, noise: NoiseConfig,
