@@ -62,8 +62,8 @@ def composite(front: RawView, back: RawView) -> RawView:
     at each pixel the nearer surface, which is the depth test TinyRenderer does when it draws
     them together. Without shadows a surface's shading does not depend on any other body, so
     this is the one-pass image, except where two surfaces touch: there the two depths agree
-    to float rounding and either may win (ties go to `front`), about one pixel in ten scenes
-    at 640 x 480 (tests/test_render.py counts them)."""
+    to float rounding and either may win (ties go to `front`): at 640 x 480, 5 pixels in
+    lift's 300 default frames, at most 2 in a frame (tests/test_render.py counts them)."""
     near = front.zbuffer <= back.zbuffer
     return RawView(np.where(near[..., None], front.colour, back.colour),
                    np.where(near, front.zbuffer, back.zbuffer),
