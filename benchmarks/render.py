@@ -19,9 +19,9 @@ import numpy as np
 
 from meansend.artifacts import read_table
 from meansend.config import load_params
-from meansend.render import STATIC, RenderJob, static_background
+from meansend.render import RenderJob, capture_scene, static_background
 from meansend.seeding import scene_rng
-from meansend.sensor import camera_from_config, capture, composite, render_view, true_view
+from meansend.sensor import camera_from_config, render_view, true_view
 from meansend.sensor.noise import kinect_depth, noisy_colour
 from meansend.world import Simulator, palette, rebuild
 
@@ -81,9 +81,7 @@ def main() -> None:
             bodies = rebuild(moving, trial)
             t5 = time.perf_counter()
             if background is not None:
-                for name in STATIC:
-                    moving.client.changeVisualShape(bodies[name], -1, rgbaColor=(0, 0, 0, 0))
-                true_view(composite(capture(moving.client, camera, cfg.render.light), background),
+                true_view(capture_scene(moving, bodies, camera, cfg.render.light, background),
                           camera)
             t6 = time.perf_counter()
             for key, dt in zip(times, (t1 - t0, t2 - t1, t6 - t5, t3 - t2, t4 - t3), strict=True):

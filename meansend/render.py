@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from meansend.config.render import RenderConfig
+from meansend.config.render import LightConfig, RenderConfig
 from meansend.config.simulate import SimulateConfig
 from meansend.errors import ArtifactError
 from meansend.parallel import imap_chunks
@@ -89,22 +89,25 @@ def ground_truth_mask(body: np.ndarray, bodies: Mapping[str, int]) -> np.ndarray
     return mask
 
 
+def capture_scene(sim: Simulator, bodies: Mapping[str, int], camera: Camera, light: LightConfig,
+                  background: RawView | None = None) -> RawView:
+    """TinyRenderer's image of the scene just rebuilt in `sim` (`bodies` as `rebuild` returns
+    them): in one pass, or with `background` (see `static_background`) only the robot and the
+    two objects drawn, the table and floor hidden, and composited over it."""
+    if background is None:
+        return capture(sim.client, camera, light)
+    for name in STATIC:
+        sim.client.changeVisualShape(bodies[name], -1, rgbaColor=(0.0, 0.0, 0.0, 0.0))
+    return composite(capture(sim.client, camera, light), background)
+
+
 def render_scene(sim: Simulator, trial: Mapping[str, Any], camera: Camera, job: RenderJob,
                  background: RawView | None = None) -> Frame:
-    """Rebuild one trial's initial state in `sim` (a visual Simulator) and read the Kinect.
-
-    With `background` (see `static_background`), the table and floor are hidden and only the
-    robot and the two objects are drawn, then composited over it.
-    """
+    """Rebuild one trial's initial state in `sim` (a visual Simulator) and read the Kinect
+    (drawn over `background` if given, see `capture_scene`)."""
     scene_id = int(trial["scene_id"])
     bodies = rebuild(sim, trial)
-    if background is None:
-        raw = capture(sim.client, camera, job.render.light)
-    else:
-        for name in STATIC:
-            sim.client.changeVisualShape(bodies[name], -1, rgbaColor=(0.0, 0.0, 0.0, 0.0))
-        raw = composite(capture(sim.client, camera, job.render.light), background)
-    view = true_view(raw, camera)
+    view = true_view(capture_scene(sim, bodies, camera, job.render.light, background), camera)
     frame = read_out(view, camera, job.render.noise, scene_rng(job.seed, job.action, scene_id,
                                                                 stream="render"))
     return Frame(scene_id, frame.depth, frame.colour, ground_truth_mask(view.body, bodies))
