@@ -1,4 +1,4 @@
-"""Config tests: conf/ composes, params.yaml agrees with it, dvc.yaml names only real keys."""
+"""Config tests: conf/ composes, params.yaml agrees with it, the dvc.yaml files name only real keys."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ from meansend.config.compose import compose_params
 
 ROOT = Path(__file__).resolve().parents[1]
 ACTIONS = ["pull", "push", "lift", "pour", "take", "put", "unobstruct", "rake-pull", "rake-push"]
+STEPS = ["simulate", "render", "segment", "featurize", "balance", "train"]
 
 
 @pytest.fixture(scope="module")
@@ -107,9 +108,27 @@ def _resolve(node, key: str):
     return node
 
 
-def _stage_instances(dvc: dict, params: dict):
-    """Each stage of dvc.yaml with foreach expanded, as (name, definition, substitutions)."""
-    for name, stage in dvc["stages"].items():
+def _pipeline() -> dict:
+    """Every stage definition of the root dvc.yaml and the step files, by name."""
+    stages = dict(yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"])
+    for path in sorted((ROOT / "pipeline").glob("*/dvc.yaml")):
+        stages.update(yaml.safe_load(path.read_text())["stages"])
+    return stages
+
+
+def test_each_step_file_runs_its_step_in_the_root():
+    files = sorted((ROOT / "pipeline").glob("*/dvc.yaml"))
+    assert [f.parent.name for f in files] == sorted(STEPS)
+    for path in files:
+        dvc = yaml.safe_load(path.read_text())
+        assert dvc["vars"] == ["../../params.yaml"], path
+        assert list(dvc["stages"]) == [path.parent.name], path
+        assert dvc["stages"][path.parent.name]["do"]["wdir"] == "../..", path
+
+
+def _stage_instances(stages: dict, params: dict):
+    """Each stage with foreach expanded, as (name, definition, substitutions)."""
+    for name, stage in stages.items():
         if "foreach" in stage:
             items = _resolve(params, stage["foreach"].strip("${}"))
             for key in items:
@@ -119,10 +138,9 @@ def _stage_instances(dvc: dict, params: dict):
 
 
 def test_every_params_key_and_path_dvc_yaml_names_exists():
-    dvc = yaml.safe_load((ROOT / "dvc.yaml").read_text())
     params = yaml.safe_load((ROOT / "params.yaml").read_text())
     checked = 0
-    for _name, stage, subs in _stage_instances(dvc, params):
+    for _name, stage, subs in _stage_instances(_pipeline(), params):
         for entry in stage.get("params", []):
             key = entry if isinstance(entry, str) else next(iter(entry))
             key = key.replace("${key}", subs.get("key", ""))
@@ -136,8 +154,7 @@ def test_every_params_key_and_path_dvc_yaml_names_exists():
 
 
 def test_per_action_stages_read_only_their_own_action():
-    dvc = yaml.safe_load((ROOT / "dvc.yaml").read_text())
-    for stage in dvc["stages"].values():
+    for stage in _pipeline().values():
         if "foreach" not in stage:
             continue
         keys = [p if isinstance(p, str) else next(iter(p)) for p in stage["do"].get("params", [])]
@@ -148,6 +165,6 @@ def test_per_action_stages_read_only_their_own_action():
 def test_render_lists_the_simulate_keys_its_simulator_reads():
     from meansend.world.simulator import SIMULATOR_KEYS
 
-    params = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]["render"]["do"]["params"]
+    params = _pipeline()["render"]["do"]["params"]
     assert sorted(p for p in params if p.startswith("simulate")) == \
         sorted(f"simulate.{k}" for k in SIMULATOR_KEYS)

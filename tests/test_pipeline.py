@@ -69,16 +69,23 @@ def repo(tmp_path_factory) -> dict:
     return {"path": path, "seconds": time.perf_counter() - start, "log": result.stdout + result.stderr}
 
 
+def _name(address: str) -> str:
+    """A stage's name from DVC's address of it (`pipeline/render/dvc.yaml:render@lift`)."""
+    return address.rsplit(":", 1)[-1]
+
+
 def _stages(log: str) -> list[str]:
-    return [line.split("'")[1] for line in log.splitlines() if line.startswith("Running stage '")]
+    return [_name(line.split("'")[1]) for line in log.splitlines()
+            if line.startswith("Running stage '")]
 
 
 def test_every_stage_ran(repo):
     ran = set(_stages(repo["log"]))
     expected = {f"{s}@{a}" for s in PER_ACTION for a in ACTIONS} | set(CROSS_ACTION)
     assert expected <= ran, f"did not run: {sorted(expected - ran)}"
-    lock = yaml.safe_load((repo["path"] / "dvc.lock").read_text())
-    assert expected <= set(lock["stages"])
+    locks = [repo["path"] / "dvc.lock", *sorted(repo["path"].glob("pipeline/*/dvc.lock"))]
+    locked = {name for lock in locks for name in yaml.safe_load(lock.read_text())["stages"]}
+    assert expected <= locked
     print(f"tiny profile: {repo['seconds']:.0f} s for {len(ran)} stages")
 
 
@@ -145,7 +152,7 @@ def test_changing_a_lift_param_reruns_only_lift_and_cross_action_stages(repo):
     params["actions"]["lift"]["lift_height"] = params["actions"]["lift"]["lift_height"] + 0.05
     (path / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
     status = json.loads(_run(["dvc", "status", "--json"], path).stdout)
-    assert set(status) == {"simulate@lift"}
+    assert {_name(address) for address in status} == {"simulate@lift"}
     ran = set(_stages(_run(["dvc", "repro"], path).stdout))
     assert "simulate@lift" in ran
     assert ran <= {f"{s}@lift" for s in PER_ACTION} | set(CROSS_ACTION), sorted(ran)

@@ -20,7 +20,7 @@ from meansend.config.simulate import SimulateConfig
 
 @dataclass
 class PathsConfig:
-    """Where each stage writes, relative to the repository root (`dvc.yaml` passes these)."""
+    """Where each stage writes, relative to the repository root (the dvc.yaml files pass these)."""
 
     simulate: str = "data/simulate"
     render: str = "data/render"

@@ -1,0 +1,27 @@
+# The `balance` stage of every action (see the root dvc.yaml for why each step has its own file).
+# It runs in the repository root (`wdir`), so its paths and params.yaml are the root's.
+vars:
+  - ../../params.yaml
+stages:
+  balance:
+    foreach: ${actions}
+    do:
+      wdir: ../..
+      cmd: >-
+        python stages/balance.py --action ${key}
+        --features ${paths.featurize}/${key}/features.parquet
+        --out ${paths.balance}/${key}/split.parquet
+        --report ${paths.reports}/balance/${key}.json
+      deps:
+        - stages/balance.py
+        - meansend/learning
+        - meansend/config/learning.py
+        - ${paths.featurize}/${key}/features.parquet
+      params:
+        - seed
+        - balance
+      outs:
+        - ${paths.balance}/${key}/split.parquet
+      metrics:
+        - ${paths.reports}/balance/${key}.json:
+            cache: false
