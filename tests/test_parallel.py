@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from meansend.parallel import _lazy_chunks, map_chunks, pool_size
+from meansend.parallel import map_chunks, pool_size
 from meansend.seeding import scene_rng
 
 
@@ -13,10 +13,17 @@ def draw(chunk: list[int]) -> list[float]:
     return [float(scene_rng(7, "lift", i).random()) for i in chunk]
 
 
-def test_chunked_keeps_order_and_rejects_bad_sizes():
-    assert list(_lazy_chunks(range(5), 2)) == [[0, 1], [2, 3], [4]]
-    with pytest.raises(ValueError):
-        list(_lazy_chunks([1], 0))
+def test_map_chunks_hands_fn_ordered_chunks_and_rejects_bad_sizes():
+    seen: list[list[int]] = []
+
+    def record(chunk: list[int]) -> list[int]:
+        seen.append(chunk)
+        return chunk
+
+    assert map_chunks(record, range(5), workers=1, desc="t", chunk_size=2) == [0, 1, 2, 3, 4]
+    assert seen == [[0, 1], [2, 3], [4]]
+    with pytest.raises(ValueError, match="chunk_size"):
+        map_chunks(record, [1], workers=1, desc="t", chunk_size=0)
 
 
 def test_map_chunks_same_results_with_one_and_two_workers():
