@@ -41,8 +41,9 @@ def _exit_without_teardown() -> None:
 
     The exit handlers of the libraries the stage imported (rerun's shutdown, multiprocessing's)
     have run by then, since it was registered before them; what it skips is the interpreter's
-    teardown of every module, which took 0.15-0.75 s a stage here (scikit-learn's 0.4 s): in
-    the tiny profile, about as long as many stages' work. mypy ends its runs the same way.
+    teardown of every module, which took 0.15-0.75 s a stage here (train's 0.4 s): in the
+    tiny profile, about as long as many stages' work. mypy ends its runs with `os._exit`
+    for the same reason.
     """
     if not _succeeded:
         return  # a failure exits as Python would, with its status
