@@ -38,9 +38,10 @@ def cube_counts(a: np.ndarray, b: np.ndarray, edges: np.ndarray) -> np.ndarray:
         words = (len(part) + 63) // 64
         by_x = np.argsort(part[:, 0], kind="stable")
         by_y = np.argsort(part[:, 1], kind="stable")
+        # a row of counts per chunk of b, summed here (see `slabs.disc_counts` for why)
         total += _cube_kernel(part[by_x, 0], part[by_y, 1], np.ascontiguousarray(part[:, 2]),
                               _prefix_bitsets(by_x, words), _prefix_bitsets(by_y, words),
-                              bx, by, bz, edges, min(len(b), ROW_CHUNKS))
+                              bx, by, bz, edges, min(len(b), ROW_CHUNKS)).sum(axis=0)
     return total.reshape(n3, n3, n3)
 
 
@@ -49,7 +50,8 @@ def _prefix_bitsets(order, words):
     """(N + 1, words) uint64: row s has the bits of positions order[0 .. s - 1] set."""
     out = np.zeros((order.size + 1, words), np.uint64)
     for s in range(order.size):
-        out[s + 1] = out[s]
+        for w in range(words):  # element loops, not array expressions: these compile faster
+            out[s + 1, w] = out[s, w]
         t = order[s]
         out[s + 1, t >> 6] |= np.uint64(1) << np.uint64(t & 63)
     return out
@@ -95,9 +97,11 @@ def _cube_kernel(xs, ys, az, prefix_x, prefix_y, bx, by, bz, edges, chunks):
             slab_bounds(bz[j], az, edges, runs_z)
             for k in range(n3):
                 if runs_x[k + 1] < runs_x[k]:
-                    set_x[k] = prefix_x[runs_x[k]] ^ prefix_x[runs_x[k + 1]]
+                    for w in range(words):
+                        set_x[k, w] = prefix_x[runs_x[k], w] ^ prefix_x[runs_x[k + 1], w]
                 if runs_y[k + 1] < runs_y[k]:
-                    set_y[k] = prefix_y[runs_y[k]] ^ prefix_y[runs_y[k + 1]]
+                    for w in range(words):
+                        set_y[k, w] = prefix_y[runs_y[k], w] ^ prefix_y[runs_y[k + 1], w]
             for kx in range(n3):
                 if runs_x[kx + 1] == runs_x[kx]:
                     continue
@@ -115,4 +119,4 @@ def _cube_kernel(xs, ys, az, prefix_x, prefix_y, bx, by, bz, edges, chunks):
                         if start < stop:
                             h[(kx * n3 + ky) * n3 + kz] += (_bits_before(stop, cum, word)
                                                             - _bits_before(start, cum, word))
-    return out.sum(axis=0)
+    return out

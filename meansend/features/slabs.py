@@ -24,7 +24,9 @@ def disc_counts(a: np.ndarray, b: np.ndarray, radial_edges: np.ndarray,
     """
     a = a[np.argsort(a[:, 2], kind="stable")]
     cols = [np.ascontiguousarray(c) for c in (*a.T, *b.T)]
-    counts = _disc_kernel(*cols, z_edges, radial_edges ** 2, min(len(b), ROW_CHUNKS))
+    # the kernel returns a row of counts per chunk of b: summed here, as numba's sum over an
+    # axis would add seconds to the kernel's compilation (a fresh checkout compiles it once)
+    counts = _disc_kernel(*cols, z_edges, radial_edges ** 2, min(len(b), ROW_CHUNKS)).sum(axis=0)
     return counts.reshape(radial_edges.size + 1, z_edges.size + 1)
 
 
@@ -50,7 +52,8 @@ def slab_bounds(v0, values, edges, bounds):
 
 @numba.njit(parallel=True, cache=True)
 def _disc_kernel(ax, ay, az, bx, by, bz, z_edges, radial2, chunks):
-    """Flat (n_r * n_z,) counts; a (ax, ay, az) sorted by z, radial2 the squared edges."""
+    """(chunks, n_r * n_z) counts, a row per chunk of b; a (ax, ay, az) sorted by z, radial2
+    the squared edges."""
     nz = z_edges.size + 1
     nr = radial2.size + 1
     out = np.zeros((chunks, nr * nz), np.int64)
@@ -106,4 +109,4 @@ def _disc_kernel(ax, ay, az, bx, by, bz, z_edges, radial2, chunks):
                 at_least[nr] = 0
                 for k in range(nr):
                     h[k * nz + kz] += at_least[k] - at_least[k + 1]
-    return out.sum(axis=0)
+    return out
