@@ -6,9 +6,13 @@ Composes the default profile from `conf/` (with `simulate.trials` set to `--tria
 Rerun samples), then runs the real stage scripts (`stages/<stage>.py`, their `main`) of
 simulate, render, segment and featurize for each action in this process, one worker, in a
 temporary folder. A warm-up chain on two trials comes first, so that imports and numba's
-compilation are not counted. It prints, per stage, the core-seconds per trial and the bytes
-per trial that the stage stores under `data/`, each also in reference units
-(`benchmarks/reference.py`, timed in the same run), and ends with the line
+compilation are not counted. Each chain runs twice, on one trial per action and on
+`--trials`: the difference is the cost of the extra trials (what a stage pays per trial at
+the pipeline's scale), the one-trial run less one trial's share is the stage's fixed cost
+(reading params and inputs, writing outputs). It prints, per stage, the core-seconds per
+trial (also in reference units: `benchmarks/reference.py`, timed in the same run), the fixed
+core-seconds per stage run, and the bytes per trial that the stage stores under `data/`
+(at `--trials`), and ends with the line
 `per trial: <X> core-s, <U> reference units, <Y> KB stored`.
 """
 
@@ -80,10 +84,12 @@ def compose(conf: Path, trials: int, out: Path) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--trials", type=int, default=12, help="trials per action")
+    parser.add_argument("--trials", type=int, default=12, help="trials per action (at least 2)")
     parser.add_argument("--actions", default="", help="comma-separated (default: all nine)")
     parser.add_argument("--conf", default=str(ROOT / "conf"))
     args = parser.parse_args()
+    if args.trials < 2:
+        parser.error("--trials: at least 2 (the cost per trial is a difference of two runs)")
     logging.basicConfig(level=logging.WARNING)
     os.environ.setdefault("TQDM_DISABLE", "1")
     modules = {stage: load_stage(stage) for stage in STAGES}
@@ -97,18 +103,26 @@ def main() -> None:
         actions = args.actions.split(",") if args.actions else list(load_params(params).actions)
         run_chain(modules, actions[:1], tmp / "warm", warm, dict.fromkeys(STAGES, 0.0),
                   dict.fromkeys(STAGES, 0))
-        seconds, stored = dict.fromkeys(STAGES, 0.0), dict.fromkeys(STAGES, 0)
+        one = tmp / "one.yaml"
+        compose(Path(args.conf), 1, one)
         unit_before = reference_unit_seconds()
+        single, _ = dict.fromkeys(STAGES, 0.0), dict.fromkeys(STAGES, 0)
+        run_chain(modules, actions, tmp / "one", one, single, _)
+        seconds, stored = dict.fromkeys(STAGES, 0.0), dict.fromkeys(STAGES, 0)
         run_chain(modules, actions, tmp / "data", params, seconds, stored)
         unit = min(unit_before, reference_unit_seconds())
     n = args.trials * len(actions)
+    extra = n - len(actions)
+    per_trial = {s: (seconds[s] - single[s]) / extra for s in STAGES}
     print(f"{n} trials ({args.trials} of each of {len(actions)} actions), one core; "
           f"reference unit {1e3 * unit:.2f} ms")
-    print(f"{'stage':<10} {'core-s/trial':>12} {'ref. units':>10} {'KB stored/trial':>15}")
+    print(f"{'stage':<10} {'core-s/trial':>12} {'ref. units':>10} {'fixed core-s/run':>16} "
+          f"{'KB stored/trial':>15}")
     for stage in STAGES:
-        print(f"{stage:<10} {seconds[stage] / n:>12.4f} {seconds[stage] / n / unit:>10.2f} "
-              f"{stored[stage] / n / 1e3:>15.1f}")
-    total_s, total_b = sum(seconds.values()) / n, sum(stored.values()) / n
+        fixed = single[stage] / len(actions) - per_trial[stage]
+        print(f"{stage:<10} {per_trial[stage]:>12.4f} {per_trial[stage] / unit:>10.2f} "
+              f"{fixed:>16.3f} {stored[stage] / n / 1e3:>15.1f}")
+    total_s, total_b = sum(per_trial.values()), sum(stored.values()) / n
     print(f"per trial: {total_s:.4f} core-s, {total_s / unit:.2f} reference units, "
           f"{total_b / 1e3:.1f} KB stored")
 
