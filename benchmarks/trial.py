@@ -27,9 +27,14 @@ import tempfile
 import time
 from pathlib import Path
 
-from reference import reference_unit_seconds
+# One numba thread, as in the pipeline at scale: featurize then runs a worker per core, each
+# single-threaded (meansend.features.table); two threads in one process on a busy machine
+# spend most of their extra CPU time waiting for each other.
+os.environ["NUMBA_NUM_THREADS"] = "1"
 
-from meansend.config.compose import compose_params
+from reference import reference_unit_seconds  # noqa: E402
+
+from meansend.config.compose import compose_params  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 STAGES = ("simulate", "render", "segment", "featurize")
