@@ -7,11 +7,17 @@
 # run 27-49% slower (247 s against 194 s, 260 s against 175 s, back to back). A stage in a
 # step file is named by its path: `dvc repro pipeline/render/dvc.yaml:render@lift`.
 # Each per-action stage lists exactly the params it reads, so changing one action's params
-# makes only that action's chain (and the stages below) stale. Rerun recordings are
-# `cache: false` and no stage depends on them.
-# Code deps: each stage's own part of meansend (docs/CONTRACTS.md), its config module included.
-# The foundation (meansend/config/__init__.py and root.py, artifacts, parallel, seeding, stage)
-# is in no stage's deps: after changing it, `dvc repro -f` reruns everything.
+# makes only that action's chain (and the stages below) stale.
+# Code deps: every module of meansend a stage's script imports, directly or not (imports inside
+# functions included), and the foundation every stage runs on (meansend/__init__.py, errors,
+# config, seeding, artifacts, parallel, stage). tests/test_deps.py derives each stage's import
+# closure and fails naming the stage and the module its deps miss.
+# Every output is `persist: true`: DVC leaves it in place while the stage runs, so a stage that
+# fails (bad params, a corrupt input) keeps the previous outputs; every writer replaces its file
+# or folder atomically (meansend.artifacts), so a success leaves only this run's bytes. The cost:
+# DVC's run cache does not hold stages with persistent outputs.
+# Rerun recordings (paths.rerun) are written by the stages but are no DVC outputs: their bytes
+# differ from run to run, and no stage reads them (git ignores them; `meansend view` opens them).
 stages:
   evaluate:
     cmd: >-
@@ -22,22 +28,31 @@ stages:
       --figure ${paths.figures}/learning_curves.png
     deps:
       - stages/evaluate.py
+      - meansend/__init__.py
+      - meansend/errors.py
+      - meansend/config
+      - meansend/seeding.py
+      - meansend/artifacts.py
+      - meansend/parallel.py
+      - meansend/stage.py
       - meansend/learning
-      - meansend/config/learning.py
       - ${paths.reports}/train
     params:
       - evaluate
       - train.spaces
     plots:
       - ${paths.reports}/evaluate/curves.csv:
+          persist: true
           cache: false
           x: n_train
           y: accuracy
           template: meansend/learning/learning_curves.vega.json
       - ${paths.figures}/learning_curves.png:
+          persist: true
           cache: false
     metrics:
       - ${paths.reports}/evaluate/metrics.json:
+          persist: true
           cache: false
 
   correlate:
@@ -50,8 +65,14 @@ stages:
       --figure ${paths.figures}/relations.png
     deps:
       - stages/correlate.py
+      - meansend/__init__.py
+      - meansend/errors.py
+      - meansend/config
+      - meansend/seeding.py
+      - meansend/artifacts.py
+      - meansend/parallel.py
+      - meansend/stage.py
       - meansend/learning
-      - meansend/config/learning.py
       - ${paths.train}
       - ${paths.featurize}
     params:
@@ -59,10 +80,13 @@ stages:
       - train.spaces
     outs:
       - ${paths.reports}/correlate/phi.csv:
+          persist: true
           cache: false
     plots:
       - ${paths.figures}/relations.png:
+          persist: true
           cache: false
     metrics:
       - ${paths.reports}/correlate/phi.json:
+          persist: true
           cache: false

@@ -10,14 +10,19 @@ and prints the ratio and the L1 distances between their histograms.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numba
 import numpy as np
 
 from meansend.config.featurize import FeaturizeConfig
 from meansend.features import relational_features
-from meansend.features.synthetic import synthetic_scene
+
+# The synthetic scenes and tables the tests use too (tests/fixtures, not part of the package).
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from fixtures.synthetic_scenes import synthetic_scene  # noqa: E402
 
 
 def clouds(name: str, n: int) -> tuple[np.ndarray, np.ndarray]:

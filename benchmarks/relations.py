@@ -14,6 +14,8 @@ state space: pca (18), 1d (318), 2d (243), 3d (1018).
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
 import numpy as np
 from sklearn.ensemble import RandomForestClassifier
@@ -22,9 +24,12 @@ from tqdm import tqdm
 
 from meansend.artifacts import read_table
 from meansend.features import relational_features
-from meansend.features.synthetic import RELATIONS, synthetic_scene
 from meansend.features.table import TRIALS_COLUMNS, scene_clouds
 from meansend.segmentation import POINTS_SCHEMA
+
+# The synthetic scenes and tables the tests use too (tests/fixtures, not part of the package).
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from fixtures.synthetic_scenes import RELATIONS, synthetic_scene  # noqa: E402
 
 
 def synthetic(args: argparse.Namespace):

@@ -22,7 +22,10 @@ import pyarrow.parquet as pq
 from meansend.artifacts import write_table, write_text
 from meansend.config import load_params
 from meansend.config.compose import compose_params
-from meansend.learning.synthetic import synthetic_features
+
+# The synthetic scenes and tables the tests use too (tests/fixtures, not part of the package).
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from fixtures.synthetic_features import synthetic_features  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fixtures.synthetic_features import synthetic_features
 from stage_scripts import load_stage
 
 from meansend.artifacts import read_json, read_table, write_table
@@ -16,7 +17,6 @@ from meansend.learning.balance import (
     match_by_distance,
     stratified_test_mask,
 )
-from meansend.learning.synthetic import synthetic_features
 
 ROOT = Path(__file__).resolve().parents[1]
 REPORT_KEYS = {"action", "available", "available_positives", "available_negatives",

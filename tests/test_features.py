@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from fixtures.synthetic_scenes import synthetic_scene
 
 from meansend import features
 from meansend.config import ConfigError
@@ -15,7 +16,6 @@ from meansend.features import FeatureError, pca_state, relational_features
 from meansend.features.bins import HistogramLayout
 from meansend.features.exact import exact_counts
 from meansend.features.fast import fast_counts
-from meansend.features.synthetic import synthetic_scene
 
 LAYOUT = HistogramLayout.from_config(FeaturizeConfig())
 KEYS = ("hist1d", "hist2d", "hist3d")

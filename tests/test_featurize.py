@@ -10,13 +10,13 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from fixtures.synthetic_scenes import RELATIONS, synthetic_scene
 from stage_scripts import load_stage
 
 from meansend.artifacts import read_table, write_table
 from meansend.config.featurize import FeaturizeConfig
 from meansend.errors import ArtifactError
 from meansend.features import FEATURES_SCHEMA, relational_features
-from meansend.features.synthetic import RELATIONS, synthetic_scene
 from meansend.features.table import featurize
 from meansend.segmentation import POINTS_SCHEMA
 

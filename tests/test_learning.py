@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 import pytest
+from fixtures.synthetic_features import synthetic_features
 from sklearn.metrics import brier_score_loss, roc_auc_score
 from stage_scripts import load_stage
 
@@ -28,7 +29,6 @@ from meansend.learning.evaluate import (
 from meansend.learning.metrics import interval, learning_auc, n_to_fraction, phi, score
 from meansend.learning.models import PREDICTIONS_SCHEMA
 from meansend.learning.spaces import RELATIONS, SPACES, read_features
-from meansend.learning.synthetic import synthetic_features
 
 ROOT = Path(__file__).resolve().parents[1]
 

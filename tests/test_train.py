@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fixtures.synthetic_features import synthetic_features
 from stage_scripts import load_stage
 
 from meansend.artifacts import read_table, write_table
@@ -26,7 +27,6 @@ from meansend.learning.curves import (
 from meansend.learning.estimators import build_estimator
 from meansend.learning.models import PREDICTIONS_SCHEMA
 from meansend.learning.spaces import SPACES, features_from_table
-from meansend.learning.synthetic import synthetic_features
 
 ROOT = Path(__file__).resolve().parents[1]
 FOREST = {"_target_": "sklearn.ensemble.RandomForestClassifier", "n_estimators": 5}

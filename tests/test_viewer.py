@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -58,3 +59,6 @@ def test_print_command_lists_the_files_and_the_layout(tmp_path, capsys):
     open_viewer("lift", rerun_dir=str(tmp_path), dry_run=True)
     command = capsys.readouterr().out
     assert command.count(".rrd") == 4 and "layout.rbl" in command
+    # the command runs as printed: every file it names is still there
+    for word in shlex.split(command)[1:]:
+        assert Path(word).is_file(), f"{word} of the printed command is gone"

@@ -3,7 +3,7 @@
 The stages `balance`, `train`, `evaluate` and `correlate` are thin scripts over these
 modules: `spaces` (features as state-space matrices), `balance`, `estimators`, `curves`
 (learning curves), `models` (final models and their predictions), `metrics`, `evaluate`,
-`correlate`, `figures`, `seeds`, and `synthetic` (feature tables with a known answer, for
-tests and benchmarks). `learning_curves.vega.json` is the DVC plot template of evaluate's
+`correlate`, `figures` and `seeds` (the synthetic feature tables of the tests and
+benchmarks are in tests/fixtures). `learning_curves.vega.json` is the DVC plot template of evaluate's
 `curves.csv`.
 """

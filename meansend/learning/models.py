@@ -11,7 +11,7 @@ import joblib
 import numpy as np
 import pyarrow as pa
 
-from meansend.artifacts import atomic_path, write_json
+from meansend.artifacts import atomic_dir, write_json
 from meansend.learning.curves import probability_of_success
 from meansend.learning.estimators import build_estimator
 from meansend.learning.seeds import learning_rng
@@ -54,16 +54,15 @@ def save_models(directory: str | Path, models: dict[str, Any], spaces: list[str]
     The manifest is written whatever was fitted, so the folder always exists and says why
     a space has no model.
     """
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    for space, model in models.items():
-        with atomic_path(directory / f"{space}.joblib") as tmp:
-            joblib.dump(model, tmp)
     manifest = {space: {"fitted": space in models, "file": f"{space}.joblib" if space in models
                         else None, "n_train": n_train, "n_features": features.dimension(space),
                         "estimator": json.loads(json.dumps(estimator, default=str))}
                 for space in spaces}
-    write_json(directory / "manifest.json", manifest)
+    # The folder is replaced whole: no model of an earlier run's spaces is left beside these.
+    with atomic_dir(directory) as tmp:
+        for space, model in models.items():
+            joblib.dump(model, tmp / f"{space}.joblib")
+        write_json(tmp / "manifest.json", manifest)
 
 
 def predictions_table(features: FeatureSet, rows: np.ndarray, models: dict[str, Any],

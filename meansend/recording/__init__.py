@@ -33,7 +33,7 @@ def recording_path(directory: str | Path, scene_id: int) -> Path:
 
 def clear_layer(directory: str | Path) -> Path:
     """Create a stage's Rerun folder, removing the scene files of an earlier run, so that it
-    holds exactly this run's samples (DVC empties it too, but stages also run on their own)."""
+    holds exactly this run's samples (the folders are no DVC outputs: DVC leaves them as they are)."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     for old in directory.glob("scene-*.rrd"):  # what recording_path names

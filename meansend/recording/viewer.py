@@ -12,13 +12,14 @@ import shlex
 import shutil
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 from meansend.errors import MeansendError
 from meansend.recording import APPLICATION_ID
 
 log = logging.getLogger(__name__)
+
+LAYOUT_FILE = "layout.rbl"  # the viewer layout, written beside the stages' folders
 
 
 def recording_files(rerun_dir: str | Path, action: str, scene: int | None = None) -> list[Path]:
@@ -61,7 +62,11 @@ def save_blueprint(path: str | Path) -> Path:
         collapse_panels=True,
     )
     path = Path(path)
-    blueprint.save(APPLICATION_ID, str(path))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        blueprint.save(APPLICATION_ID, str(path))
+    except OSError as exc:
+        raise MeansendError(f"{path}: cannot write the viewer layout ({exc.strerror or exc})") from None
     return path
 
 
@@ -85,19 +90,17 @@ def open_viewer(action: str, *, scene: int | None = None, rerun_dir: str | None 
         cfg.action(action)
         rerun_dir = cfg.paths.rerun
     files = recording_files(rerun_dir, action, scene)
-    with tempfile.TemporaryDirectory(prefix="meansend-") as tmp:
-        blueprint = save_blueprint(Path(tmp) / "layout.rbl")
-        if save is not None:
-            command = [rerun_executable(), "rrd", "merge", *map(str, files), str(blueprint),
-                       "-o", save]
-        else:
-            command = [rerun_executable(), *map(str, files), str(blueprint)]
-        if dry_run:
-            print(shlex.join(command))
-            return
-        log.info("%s %d recording files of %s", "merging" if save else "opening", len(files), action)
-        # The viewer reads the layout file while it runs: the block ends when it exits.
-        result = subprocess.run(command, check=False, capture_output=save is not None, text=True)
+    # Beside the recordings, not in a temporary folder: the printed command must still run.
+    blueprint = save_blueprint(Path(rerun_dir) / LAYOUT_FILE)
+    if save is not None:
+        command = [rerun_executable(), "rrd", "merge", *map(str, files), str(blueprint), "-o", save]
+    else:
+        command = [rerun_executable(), *map(str, files), str(blueprint)]
+    if dry_run:
+        print(shlex.join(command))
+        return
+    log.info("%s %d recording files of %s", "merging" if save else "opening", len(files), action)
+    result = subprocess.run(command, check=False, capture_output=save is not None, text=True)
     if result.returncode != 0:
         detail = (result.stderr or "").strip().splitlines()[-1:] if save is not None else []
         raise MeansendError(f"rerun exited with status {result.returncode} {' '.join(detail)}".strip())

@@ -14,14 +14,22 @@ stages:
         --report ${paths.reports}/balance/${key}.json
       deps:
         - stages/balance.py
+        - meansend/__init__.py
+        - meansend/errors.py
+        - meansend/config
+        - meansend/seeding.py
+        - meansend/artifacts.py
+        - meansend/parallel.py
+        - meansend/stage.py
         - meansend/learning
-        - meansend/config/learning.py
         - ${paths.featurize}/${key}/features.parquet
       params:
         - seed
         - balance
       outs:
-        - ${paths.balance}/${key}/split.parquet
+        - ${paths.balance}/${key}/split.parquet:
+            persist: true
       metrics:
         - ${paths.reports}/balance/${key}.json:
+            persist: true
             cache: false

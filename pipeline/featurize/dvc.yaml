@@ -15,8 +15,19 @@ stages:
         --rerun ${paths.rerun}/featurize/${key}
       deps:
         - stages/featurize.py
+        - meansend/__init__.py
+        - meansend/errors.py
+        - meansend/config
+        - meansend/seeding.py
+        - meansend/artifacts.py
+        - meansend/parallel.py
+        - meansend/stage.py
         - meansend/features
-        - meansend/config/featurize.py
+        - meansend/world
+        - meansend/render.py
+        - meansend/sensor
+        - meansend/segmentation.py
+        - meansend/recording/__init__.py
         - meansend/recording/pca.py
         - ${paths.simulate}/${key}/trials.parquet
         - ${paths.segment}/${key}/points.parquet
@@ -24,6 +35,5 @@ stages:
         - featurize
         - rerun
       outs:
-        - ${paths.featurize}/${key}/features.parquet
-        - ${paths.rerun}/featurize/${key}:
-            cache: false
+        - ${paths.featurize}/${key}/features.parquet:
+            persist: true

@@ -14,10 +14,21 @@ stages:
         --rerun ${paths.rerun}/render/${key}
       deps:
         - stages/render.py
-        - meansend/sensor
-        - meansend/render.py
+        - meansend/__init__.py
+        - meansend/errors.py
+        - meansend/config
+        - meansend/seeding.py
+        - meansend/artifacts.py
+        - meansend/parallel.py
+        - meansend/stage.py
         - meansend/world
-        - meansend/config/render.py
+        - meansend/actions
+        - meansend/relations.py
+        - meansend/simulate.py
+        - meansend/render.py
+        - meansend/sensor
+        - meansend/recording/__init__.py
+        - meansend/recording/camera.py
         - ${paths.simulate}/${key}/trials.parquet
       params:
         - seed
@@ -29,6 +40,5 @@ stages:
         - render
         - rerun
       outs:
-        - ${paths.render}/${key}/frames.parquet
-        - ${paths.rerun}/render/${key}:
-            cache: false
+        - ${paths.render}/${key}/frames.parquet:
+            persist: true

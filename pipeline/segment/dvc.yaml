@@ -17,21 +17,33 @@ stages:
         --rerun ${paths.rerun}/segment/${key}
       deps:
         - stages/segment.py
-        - meansend/segmentation.py
+        - meansend/__init__.py
+        - meansend/errors.py
+        - meansend/config
+        - meansend/seeding.py
+        - meansend/artifacts.py
+        - meansend/parallel.py
+        - meansend/stage.py
+        - meansend/world
+        - meansend/actions
+        - meansend/relations.py
+        - meansend/simulate.py
         - meansend/render.py
         - meansend/sensor
-        - meansend/world/palette.py
-        - meansend/config/segment.py
+        - meansend/segmentation.py
+        - meansend/recording/__init__.py
+        - meansend/recording/camera.py
         - ${paths.simulate}/${key}/trials.parquet
         - ${paths.render}/${key}/frames.parquet
       params:
         - segment
         - rerun
       outs:
-        - ${paths.segment}/${key}/points.parquet
-        - ${paths.segment}/${key}/dropped.parquet
-        - ${paths.rerun}/segment/${key}:
-            cache: false
+        - ${paths.segment}/${key}/points.parquet:
+            persist: true
+        - ${paths.segment}/${key}/dropped.parquet:
+            persist: true
       metrics:
         - ${paths.reports}/segment/${key}.json:
+            persist: true
             cache: false

@@ -14,12 +14,18 @@ stages:
         --rerun ${paths.rerun}/simulate/${key}
       deps:
         - stages/simulate.py
+        - meansend/__init__.py
+        - meansend/errors.py
+        - meansend/config
+        - meansend/seeding.py
+        - meansend/artifacts.py
+        - meansend/parallel.py
+        - meansend/stage.py
         - meansend/world
         - meansend/actions
         - meansend/relations.py
         - meansend/simulate.py
-        - meansend/config/simulate.py
-        - meansend/config/action.py
+        - meansend/recording/__init__.py
         - meansend/recording/world.py
       params:
         - seed
@@ -27,9 +33,9 @@ stages:
         - actions.${key}
         - rerun
       outs:
-        - ${paths.simulate}/${key}/trials.parquet
-        - ${paths.rerun}/simulate/${key}:
-            cache: false
+        - ${paths.simulate}/${key}/trials.parquet:
+            persist: true
       metrics:
         - ${paths.reports}/simulate/${key}.json:
+            persist: true
             cache: false

@@ -17,8 +17,15 @@ stages:
         --rerun ${paths.rerun}/train/${key}
       deps:
         - stages/train.py
+        - meansend/__init__.py
+        - meansend/errors.py
+        - meansend/config
+        - meansend/seeding.py
+        - meansend/artifacts.py
+        - meansend/parallel.py
+        - meansend/stage.py
         - meansend/learning
-        - meansend/config/learning.py
+        - meansend/recording/__init__.py
         - meansend/recording/predictions.py
         - ${paths.featurize}/${key}/features.parquet
         - ${paths.balance}/${key}/split.parquet
@@ -27,9 +34,10 @@ stages:
         - train
         - rerun
       outs:
-        - ${paths.models}/${key}
-        - ${paths.train}/${key}/predictions.parquet
-        - ${paths.rerun}/train/${key}:
-            cache: false
+        - ${paths.models}/${key}:
+            persist: true
+        - ${paths.train}/${key}/predictions.parquet:
+            persist: true
         - ${paths.reports}/train/${key}/curve.csv:
+            persist: true
             cache: false
