@@ -10,20 +10,35 @@ from meansend.errors import MeansendError
 
 
 def _params(args: argparse.Namespace) -> None:
+    import yaml
+
     from meansend.artifacts import write_text
-    from meansend.config import load_params
-    from meansend.config.compose import compose_params
+    from meansend.config import Config, to_dataclass
+    from meansend.config.compose import compose_params, key_diff
 
     text = compose_params(args.conf, args.overrides)
+    # Composition validates already (hydra_schema); again here, so nothing invalid is written.
+    composed = yaml.safe_load(text)
+    to_dataclass(Config, composed, "", complete=True)
     out = Path(args.out)
     if args.check:
-        current = out.read_text(encoding="utf-8") if out.is_file() else ""
-        if current != text:
-            raise MeansendError(f"{out}: out of date with {args.conf}/ (run `meansend params`)")
+        if not out.is_file():
+            raise MeansendError(f"{out}: no such file (run `meansend params`)")
+        try:
+            current = yaml.safe_load(out.read_text(encoding="utf-8"))
+        except yaml.YAMLError:
+            raise MeansendError(f"{out}: not valid YAML (run `meansend params`)") from None
+        differ = key_diff(current, composed, (str(out), f"{args.conf}/"))
+        if differ:
+            more = f" (and {len(differ) - 1} more)" if len(differ) > 1 else ""
+            raise MeansendError(f"{out}: out of date with {args.conf}/: {differ[0]}{more} "
+                                f"(run `meansend params`)")
+        if out.read_text(encoding="utf-8") != text:
+            raise MeansendError(f"{out}: same values as {args.conf}/ but not as composed "
+                                f"(run `meansend params`)")
         print(f"{out} agrees with {args.conf}/")
         return
     write_text(out, text)
-    load_params(out)
     print(f"wrote {out}")
 
 

@@ -2,14 +2,20 @@
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import re
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 import yaml
 
-from meansend.config import ConfigError, load_params
-from meansend.config.compose import compose_params
+from meansend.config import Config, ConfigError, load_params
+from meansend.config.action import ACTION_SCHEMAS, PourConfig
+from meansend.config.compose import compose_params, key_diff
 
 ROOT = Path(__file__).resolve().parents[1]
 ACTIONS = ["pull", "push", "lift", "pour", "take", "put", "unobstruct", "rake-pull", "rake-push"]
@@ -168,3 +174,108 @@ def test_render_lists_the_simulate_keys_its_simulator_reads():
     params = _pipeline()["render"]["do"]["params"]
     assert sorted(p for p in params if p.startswith("simulate")) == \
         sorted(f"simulate.{k}" for k in SIMULATOR_KEYS)
+
+
+def _defaults_of(cls: type) -> dict:
+    """A dataclass's defaults as plain data (Config's actions have no default)."""
+    out = {}
+    for f in dataclasses.fields(cls):
+        if f.default_factory is not dataclasses.MISSING:
+            value = f.default_factory()
+            out[f.name] = dataclasses.asdict(value) if dataclasses.is_dataclass(value) else value
+        elif f.default is not dataclasses.MISSING:
+            out[f.name] = f.default
+    return out
+
+
+def test_schema_defaults_agree_with_conf(composed):
+    # conf/ is the source of every value; the dataclasses' defaults (which tests and one-section
+    # code use) must say the same, section by section and action by action
+    conf = yaml.safe_load(composed)
+    code = _defaults_of(Config)
+    code.pop("actions")
+    code["actions"] = {name: dataclasses.asdict(ACTION_SCHEMAS[action["program"]]())
+                       for name, action in conf["actions"].items()}
+    numbers = json.loads(json.dumps(conf), parse_float=float, parse_int=float)
+    differ = key_diff(json.loads(json.dumps(code), parse_int=float), numbers, ("code", "conf/"))
+    assert differ == [], "; ".join(differ)
+
+
+def test_pour_waits_as_conf_says():
+    assert PourConfig().wait_steps == 180
+
+
+def test_a_key_missing_from_params_yaml_is_an_error(tmp_path):
+    data = yaml.safe_load((ROOT / "params.yaml").read_text())
+    del data["actions"]["lift"]["placement"]
+    path = tmp_path / "params.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    with pytest.raises(ConfigError, match=r"^actions\.lift\.placement: missing key"):
+        load_params(path)
+    del data["actions"]["pour"]["wait_steps"]
+    data["actions"]["lift"]["placement"] = {"ontop": 1.0}
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    with pytest.raises(ConfigError, match=r"^actions\.lift\.placement\.inside: missing key"):
+        load_params(path)
+
+
+def test_a_key_missing_from_conf_fails_composition(tmp_path):
+    conf = tmp_path / "conf"
+    shutil.copytree(ROOT / "conf", conf)
+    pour = conf / "action" / "pour.yaml"
+    pour.write_text("".join(line for line in pour.read_text().splitlines(keepends=True)
+                            if not line.startswith("wait_steps:")))
+    with pytest.raises(ConfigError) as info:
+        compose_params(conf, plugins_path=ROOT)
+    assert str(info.value).startswith("actions.pour.wait_steps: missing from conf/")
+
+
+@pytest.mark.parametrize(("override", "message"), [
+    ("actions.lift.lift_height=-1", "actions.lift.lift_height: must be > 0, got -1.0"),
+    ("simulate.trials=0", "simulate.trials: "),
+    ("actions.unobstruct.partner=table", "actions.unobstruct.partner: must be one of"),
+])
+def test_range_errors_fail_composition(override, message):
+    # the Hydra schema validates what it composed, so `dvc exp run -S` fails before it writes
+    with pytest.raises(ConfigError) as info:
+        compose_params(ROOT / "conf", [override], plugins_path=ROOT)
+    assert str(info.value).startswith(message) and "\n" not in str(info.value)
+
+
+def test_every_profile_validates_its_composition():
+    for path in sorted((ROOT / "conf" / "profile").glob("*.yaml")):
+        text = path.read_text()
+        assert f"profile: ${{meansend_checked:{path.stem}}}" in text, path
+
+
+def _meansend(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([str(Path(sys.executable).parent / "meansend"), *args], cwd=ROOT,
+                          capture_output=True, text=True, check=False)
+
+
+def test_params_check_names_the_keys_that_differ(tmp_path):
+    data = yaml.safe_load((ROOT / "params.yaml").read_text())
+    data["actions"]["pour"]["wait_steps"] = 60
+    del data["actions"]["lift"]["placement"]["near"]
+    path = tmp_path / "params.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    result = _meansend("params", "--check", "--out", str(path))
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1
+    assert "actions.lift.placement.near: missing from" in lines[0]
+    assert "(and 1 more)" in lines[0]
+    differ = key_diff(data, yaml.safe_load((ROOT / "params.yaml").read_text()),
+                      ("params.yaml", "conf/"))
+    assert differ == ["actions.lift.placement.near: missing from params.yaml",
+                      "actions.pour.wait_steps: 60 in params.yaml, 180 in conf/"]
+    assert _meansend("params", "--check").returncode == 0
+
+
+def test_params_validates_before_it_writes(tmp_path):
+    path = tmp_path / "params.yaml"
+    path.write_text("seed: 0\n")
+    result = _meansend("params", "actions.lift.lift_height=-1", "--out", str(path))
+    assert result.returncode == 2
+    assert result.stderr.strip() == "error: actions.lift.lift_height: must be > 0, got -1.0"
+    assert path.read_text() == "seed: 0\n"

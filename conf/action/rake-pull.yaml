@@ -11,6 +11,7 @@ placement:            # mixture weights of the scene layouts (normalised)
   behind: 0.5
   near: 0.8           # share of beside draws that put the toy right next to the rake's head ...
   near_gap: 0.08      # ... its footprint at most this far (m) from the other's
+  spread: 0.9         # (no ontop or inside scenes here)
 wait_steps: 60
 hold_height: 0.12     # the rake's tines this far above the table in the scene
 head_side: far        # `behind` scenes put the head beyond the toy

@@ -1,7 +1,8 @@
 # @package _global_
 # For tests: seconds per stage. The Kinect renders at half resolution (same field of view),
 # which is what the end-to-end test needs, at a quarter of the cost.
-profile: tiny
+# Validates the whole composed tree when it is resolved (meansend.config.hydra_schema).
+profile: ${meansend_checked:tiny}
 simulate:
   trials: 16
 render:

@@ -2,7 +2,8 @@
 
 `load_params` is what every stage calls. `to_dataclass` turns a plain mapping into a
 dataclass, checking unknown keys and types, and running each class's `__post_init__`
-range checks; every problem is a `ConfigError` naming the full key.
+range checks; every problem is a `ConfigError` naming the full key. params.yaml must hold
+every key (`complete`): a key left out is an error, never filled from a dataclass default.
 """
 
 from __future__ import annotations
@@ -35,11 +36,15 @@ def load_params(path: str | Path = "params.yaml") -> Config:
         raise ConfigError(f"{path}: not valid YAML{where}") from None
     if not isinstance(raw, Mapping):
         raise ConfigError(f"{path}: expected a mapping of params sections")
-    return to_dataclass(Config, raw, "")
+    return to_dataclass(Config, raw, "", complete=True)
 
 
-def to_dataclass(cls: type, data: Any, key: str) -> Any:
-    """Build dataclass `cls` from mapping `data` found at dotted `key`, validating as it goes."""
+def to_dataclass(cls: type, data: Any, key: str, *, complete: bool = False) -> Any:
+    """Build dataclass `cls` from mapping `data` found at dotted `key`, validating as it goes.
+
+    With `complete`, every field must be in `data` (at every depth); without it, a field
+    left out takes its default (for tests and code that build one section).
+    """
     if not isinstance(data, Mapping):
         raise ConfigError(f"{key or '<root>'}: expected a mapping, got {_show(data)}")
     fields = {f.name: f for f in dataclasses.fields(cls)}
@@ -51,9 +56,10 @@ def to_dataclass(cls: type, data: Any, key: str) -> Any:
     for name, field in fields.items():
         full = _join(key, name)
         if name in data:
-            values[name] = _convert(hints[name], data[name], full)
-        elif field.default is dataclasses.MISSING and field.default_factory is dataclasses.MISSING:
-            raise ConfigError(f"{full}: missing required key")
+            values[name] = _convert(hints[name], data[name], full, complete)
+        elif complete or (field.default is dataclasses.MISSING
+                          and field.default_factory is dataclasses.MISSING):
+            raise ConfigError(f"{full}: missing key (run `meansend params` to compose conf/)")
     try:
         return cls(**values)
     except ConfigError as exc:
@@ -63,7 +69,7 @@ def to_dataclass(cls: type, data: Any, key: str) -> Any:
             from None
 
 
-def _convert(hint: Any, value: Any, key: str) -> Any:
+def _convert(hint: Any, value: Any, key: str, complete: bool) -> Any:
     origin = typing.get_origin(hint)
     args = typing.get_args(hint)
     if dataclasses.is_dataclass(hint):
@@ -72,12 +78,12 @@ def _convert(hint: Any, value: Any, key: str) -> Any:
                 hint = hint.schema_for(value)
             except ConfigError as exc:
                 raise ConfigError(f"{key}.{exc}") from None
-        return to_dataclass(hint, value, key)
+        return to_dataclass(hint, value, key, complete=complete)
     if origin in (typing.Union, types.UnionType):
         if value is None and type(None) in args:
             return None
         inner = [a for a in args if a is not type(None)]
-        return _convert(inner[0], value, key)
+        return _convert(inner[0], value, key, complete)
     if origin is typing.Literal:
         if value not in args:
             raise ConfigError(f"{key}: {_show(value)} is not one of {', '.join(map(str, args))}")
@@ -86,12 +92,12 @@ def _convert(hint: Any, value: Any, key: str) -> Any:
         if not isinstance(value, list | tuple):
             raise ConfigError(f"{key}: expected a list, got {_show(value)}")
         item = args[0] if args else Any
-        return [_convert(item, v, f"{key}[{i}]") for i, v in enumerate(value)]
+        return [_convert(item, v, f"{key}[{i}]", complete) for i, v in enumerate(value)]
     if origin in (dict, Mapping):
         if not isinstance(value, Mapping):
             raise ConfigError(f"{key}: expected a mapping, got {_show(value)}")
         item = args[1] if len(args) == 2 else Any
-        return {str(k): _convert(item, v, _join(key, str(k))) for k, v in value.items()}
+        return {str(k): _convert(item, v, _join(key, str(k)), complete) for k, v in value.items()}
     if hint is Any:
         return value
     if hint is bool:

@@ -53,6 +53,11 @@ class PlacementConfig:
         non_negative(self.near_gap, "near_gap")
 
 
+def layout(**weights: float) -> Any:
+    """A `placement` default: these weights (and near), the rest of PlacementConfig's."""
+    return field(default_factory=lambda: PlacementConfig(**weights))
+
+
 @dataclass
 class ActionConfig:
     program: str = ""
@@ -86,6 +91,7 @@ class PullConfig(ActionConfig):
     """The closed gripper `margin` beyond the base's far edge at `tool_height`, dragged."""
 
     program: str = "pull"
+    placement: PlacementConfig = layout(ontop=0.35, inside=0.15, beside=0.5)
     drag_distance: float = 0.25
     success_distance: float = 0.15
     margin: float = 0.045
@@ -99,6 +105,7 @@ class PullConfig(ActionConfig):
 @dataclass
 class PushConfig(ActionConfig):
     program: str = "push"
+    placement: PlacementConfig = layout(ontop=0.35, inside=0.15, beside=0.5)
     push_distance: float = 0.25
     success_distance: float = 0.15
     margin: float = 0.045
@@ -138,6 +145,7 @@ class RimGraspConfig(GraspConfig):
 @dataclass
 class LiftConfig(RimGraspConfig):
     program: str = "lift"
+    placement: PlacementConfig = layout(ontop=0.3, inside=0.35, beside=0.35)
     lift_height: float = 0.20
     success_rise: float = 0.10
 
@@ -149,6 +157,8 @@ class LiftConfig(RimGraspConfig):
 @dataclass
 class PourConfig(RimGraspConfig):
     program: str = "pour"
+    wait_steps: int = 180
+    placement: PlacementConfig = layout(ontop=0.3, inside=0.35, beside=0.35)
     lift_height: float = 0.15
     tilt_deg: float = 120.0
     success_distance: float = 0.10
@@ -162,6 +172,7 @@ class PourConfig(RimGraspConfig):
 @dataclass
 class TakeConfig(GraspConfig):
     program: str = "take"
+    placement: PlacementConfig = layout(ontop=0.3, inside=0.3, beside=0.4)
     grip_depth: float = 0.04
     lift_height: float = 0.20
     success_rise: float = 0.10
@@ -176,6 +187,7 @@ class PutConfig(GraspConfig):
     """Carry `carry_height` above the base's top, release the toy `release_height` above it."""
 
     program: str = "put"
+    placement: PlacementConfig = layout(ontop=0.2, inside=0.2, beside=0.6)
     grip_depth: float = 0.04
     carry_height: float = 0.25
     release_height: float = 0.03
@@ -188,6 +200,7 @@ class PutConfig(GraspConfig):
 @dataclass
 class UnobstructConfig(ActionConfig):
     program: str = "unobstruct"
+    placement: PlacementConfig = layout(beside=0.5, behind=0.5, near=0.8)
     partner: str = "obstacle"
     push_distance: float = 0.30
     max_toy_motion: float = 0.05
@@ -206,6 +219,7 @@ class RakeConfig(ActionConfig):
     stroke runs with the tines `tine_clearance` above the table."""
 
     partner: str = "rake"
+    placement: PlacementConfig = layout(beside=0.5, behind=0.5, near=0.8)
     hold_height: float = 0.12
     head_side: str = "far"
     tine_clearance: float = 0.005

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import sys
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from meansend.errors import ConfigError
 
@@ -31,8 +33,40 @@ def compose_params(conf_dir: str | Path = "conf", overrides: list[str] | None = 
             cfg = compose(config_name="config", overrides=list(overrides or []))
         OmegaConf.resolve(cfg)
     except (HydraException, OmegaConfBaseException) as exc:
+        checked = _config_error(exc)
+        if checked is not None:  # the schema's own check (hydra_schema.checked), as it said it
+            raise ConfigError(str(checked)) from None
         raise ConfigError(one_line(exc)) from None
     return OmegaConf.to_yaml(cfg)
+
+
+def key_diff(ours: Any, theirs: Any, names: tuple[str, str], key: str = "") -> list[str]:
+    """One line per dotted key whose value differs between two plain trees (or that one lacks)."""
+    if isinstance(ours, Mapping) and isinstance(theirs, Mapping):
+        out = []
+        for name in [*ours, *(k for k in theirs if k not in ours)]:
+            full = f"{key}.{name}" if key else str(name)
+            if name not in theirs:
+                out.append(f"{full}: not in {names[1]}")
+            elif name not in ours:
+                out.append(f"{full}: missing from {names[0]}")
+            else:
+                out.extend(key_diff(ours[name], theirs[name], names, full))
+        return out
+    if ours == theirs and type(ours) is type(theirs):
+        return []
+    return [f"{key}: {ours!r} in {names[0]}, {theirs!r} in {names[1]}"]
+
+
+def _config_error(exc: BaseException) -> ConfigError | None:
+    """The ConfigError that a resolver raised, somewhere in the chain OmegaConf wrapped it in."""
+    seen = 0
+    while exc is not None and seen < 10:
+        if isinstance(exc, ConfigError):
+            return exc
+        exc = exc.__cause__ or exc.__context__
+        seen += 1
+    return None
 
 
 def one_line(exc: BaseException) -> str:
