@@ -198,10 +198,37 @@ def check_schema(path: str | Path, actual: pa.Schema, expected: pa.Schema) -> No
                                 f"expected {field.type}")
 
 
-def read_table(path: str | Path, schema: pa.Schema, columns: list[str] | None = None) -> pa.Table:
-    """Read a Parquet artifact, checked against `schema`; only `columns` if given."""
+def check_stamp(path: str | Path, metadata: Mapping[str, str],
+                params: Mapping[str, Any] | None = None) -> None:
+    """The schema version this code writes, and, where the reader knows the params that made
+    the file, their hash; a foreign or stale artifact is an ArtifactError naming the file."""
+    version = metadata.get(VERSION_KEY)
+    if version is None:
+        raise ArtifactError(f"{path}: not a meansend artifact (no {VERSION_KEY} in its metadata)")
+    if version != SCHEMA_VERSION:
+        raise ArtifactError(f"{path}: schema version {version}, this code reads {SCHEMA_VERSION} "
+                            "(a stale artifact: run the stage that makes it again)")
+    if params is not None:
+        expected, found = params_hash(params), metadata.get(PARAMS_KEY)
+        if found != expected:
+            raise ArtifactError(f"{path}: made with other params than params.yaml's (hash {found}, "
+                                f"expected {expected}): run the stage that makes it again")
+
+
+def _checked(path: str | Path, schema: pa.Schema,
+             params: Mapping[str, Any] | None) -> pq.ParquetFile:
     file = _open(path)
+    meta = file.schema_arrow.metadata or {}
+    check_stamp(path, {k.decode(): v.decode() for k, v in meta.items()}, params)
     check_schema(path, file.schema_arrow, schema)
+    return file
+
+
+def read_table(path: str | Path, schema: pa.Schema, columns: list[str] | None = None, *,
+               params: Mapping[str, Any] | None = None) -> pa.Table:
+    """Read a Parquet artifact, checked against `schema` and its stamp (`check_stamp`: the
+    schema version, and the hash of `params` if given); only `columns` if given."""
+    file = _checked(path, schema, params)
     try:
         return file.read(columns=columns)
     except (pa.ArrowException, OSError) as exc:
@@ -210,15 +237,25 @@ def read_table(path: str | Path, schema: pa.Schema, columns: list[str] | None = 
 
 
 def iter_batches(path: str | Path, schema: pa.Schema, *, batch_size: int = 64,
-                 columns: list[str] | None = None) -> Iterator[pa.RecordBatch]:
-    """Stream a large artifact (rendered frames) in record batches, checked against `schema`."""
-    file = _open(path)
-    check_schema(path, file.schema_arrow, schema)
+                 columns: list[str] | None = None,
+                 params: Mapping[str, Any] | None = None) -> Iterator[pa.RecordBatch]:
+    """Stream a large artifact (rendered frames) in record batches, checked as `read_table` does."""
+    file = _checked(path, schema, params)
     try:
         yield from file.iter_batches(batch_size=batch_size, columns=columns)
     except (pa.ArrowException, OSError) as exc:
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise ArtifactError(f"{path}: truncated or corrupt Parquet data ({reason})") from None
+
+
+def unique_ids(path: str | Path, ids: Any, what: str = "scene id") -> None:
+    """Each id once; else an ArtifactError naming the file and the first repeated id."""
+    seen: set[int] = set()
+    for value in ids:
+        value = int(value)
+        if value in seen:
+            raise ArtifactError(f"{path}: duplicate {what} {value}")
+        seen.add(value)
 
 
 def write_text(path: str | Path, text: str) -> None:

@@ -20,7 +20,7 @@ import numpy as np
 import pyarrow as pa
 from scipy import ndimage
 
-from meansend.artifacts import iter_batches
+from meansend.artifacts import iter_batches, unique_ids
 from meansend.config.segment import SegmentConfig
 from meansend.errors import ArtifactError
 from meansend.parallel import imap_chunks
@@ -279,6 +279,7 @@ def trial_inputs(trials: pa.Table, path: str = "trials.parquet") -> dict[int, di
     missing = [c for c in columns if c not in trials.column_names]
     if missing:
         raise ArtifactError(f"{path}: missing column {missing[0]!r} (wrong schema)")
+    unique_ids(path, trials.column("scene_id").to_pylist())
     return {int(row["scene_id"]): row for row in trials.select(columns).to_pylist()}
 
 

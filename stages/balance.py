@@ -6,7 +6,7 @@ import argparse
 import logging
 
 from meansend.artifacts import write_json, write_table
-from meansend.config import load_params, section_hash_input
+from meansend.config import load_params, stamp_params
 from meansend.learning.balance import balance
 from meansend.learning.spaces import read_features
 from meansend.stage import run_stage, stage_parser
@@ -17,11 +17,11 @@ log = logging.getLogger("balance")
 def main(args: argparse.Namespace) -> None:
     cfg = load_params(args.params)
     cfg.action(args.action)
-    features = read_features(args.features)
+    features = read_features(args.features, params=stamp_params(cfg, "featurize", args.action))
     result = balance(features.scene_id, features.success, features.cog_distance,
                      action=args.action, seed=cfg.seed, test_fraction=cfg.balance.test_fraction,
                      caliper=cfg.balance.caliper)
-    params = section_hash_input(cfg, "seed", "balance")
+    params = stamp_params(cfg, "balance", args.action)
     write_table(args.out, result.table(), params=params, metadata={"meansend.action": args.action})
     write_json(args.report, {"action": args.action, **result.report})
     r = result.report

@@ -8,7 +8,7 @@ import math
 from pathlib import Path
 
 from meansend.artifacts import read_table, write_json, write_text
-from meansend.config import load_params
+from meansend.config import load_params, stamp_params
 from meansend.errors import ConfigError
 from meansend.learning.correlate import phi_csv, relation_phi
 from meansend.learning.figures import relations_figure
@@ -29,8 +29,9 @@ def main(args: argparse.Namespace) -> None:
     for action in actions:
         cfg.action(action)
         source = Path(args.predictions) / action / "predictions.parquet"
-        predictions = read_table(source, PREDICTIONS_SCHEMA)
-        features = read_features(Path(args.features) / action / "features.parquet")
+        predictions = read_table(source, PREDICTIONS_SCHEMA, params=stamp_params(cfg, "train", action))
+        features = read_features(Path(args.features) / action / "features.parquet",
+                                 params=stamp_params(cfg, "featurize", action))
         table[action] = relation_phi(predictions, features, space, threshold, str(source))
     phi = {action: {v.relation: round(v.phi, 6) for v in values}
            for action, values in table.items()}

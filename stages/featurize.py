@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import logging
 
 from meansend.stage import run_stage, stage_parser
@@ -14,7 +15,7 @@ def main(args: argparse.Namespace) -> None:
     # Imported here, not at the top: the pool's spawned workers re-import this script,
     # and should not each pay for rerun and the rest (see meansend.parallel).
     from meansend.artifacts import read_table, write_table
-    from meansend.config import load_params, section_hash_input
+    from meansend.config import load_params, stamp_params
     from meansend.features import pca_state
     from meansend.features.table import TRIALS_COLUMNS, featurize
     from meansend.recording import clear_layer, open_recording, recording_path
@@ -23,12 +24,19 @@ def main(args: argparse.Namespace) -> None:
 
     cfg = load_params(args.params)
     cfg.action(args.action)
-    trials = read_table(args.trials, TRIALS_COLUMNS)
-    points = read_table(args.points, POINTS_SCHEMA)
-    table, scenes = featurize(trials, points, cfg.featurize, workers=args.workers,
-                              points_source=args.points)
-    write_table(args.out, table, params=section_hash_input(cfg, "featurize"),
-                metadata={"meansend.action": args.action})
+    trials = read_table(args.trials, TRIALS_COLUMNS,
+                        params=stamp_params(cfg, "simulate", args.action))
+    points = read_table(args.points, POINTS_SCHEMA,
+                        params=stamp_params(cfg, "segment", args.action))
+    table, scenes, dropped = featurize(trials, points, cfg.featurize, workers=args.workers,
+                                       points_source=args.points, trials_source=args.trials)
+    # the dropped scenes and why, recorded in the file itself (no key when there are none,
+    # so that a run without drops writes the bytes it always did)
+    metadata = {"meansend.action": args.action}
+    if dropped:
+        metadata["meansend.dropped"] = json.dumps({str(k): v for k, v in dropped.items()})
+    write_table(args.out, table, params=stamp_params(cfg, "featurize", args.action),
+                metadata=metadata)
     rerun_dir = clear_layer(args.rerun)
     samples = [s for s in scenes if s.scene_id < cfg.rerun.samples]
     for scene in samples:

@@ -16,8 +16,8 @@ def main(args: argparse.Namespace) -> None:
     # and should not each pay for rerun and the rest (see meansend.parallel).
     import numpy as np
 
-    from meansend.artifacts import TableWriter, read_table
-    from meansend.config import load_params, section_hash_input
+    from meansend.artifacts import TableWriter, read_table, unique_ids
+    from meansend.config import load_params, section_hash_input, stamp_params
     from meansend.recording import clear_layer, open_recording, recording_path
     from meansend.recording.camera import log_camera, log_images
     from meansend.render import (
@@ -34,7 +34,9 @@ def main(args: argparse.Namespace) -> None:
 
     cfg = load_params(args.params)
     cfg.action(args.action)
-    trials = read_table(args.trials, TRIALS_SCHEMA).to_pylist()
+    trials = read_table(args.trials, TRIALS_SCHEMA,
+                        params=stamp_params(cfg, "simulate", args.action)).to_pylist()
+    unique_ids(args.trials, (t["scene_id"] for t in trials))
     camera = camera_from_config(cfg.render.camera)
     job = RenderJob(cfg.seed, args.action, cfg.simulate, cfg.render)
     params = section_hash_input(cfg, "seed", *(f"simulate.{k}" for k in SIMULATOR_KEYS), "render")

@@ -14,7 +14,7 @@ def main(args: argparse.Namespace) -> None:
     # Imported here, not at the top: the pool's spawned workers re-import this script,
     # and should not each pay for rerun and the rest (see meansend.parallel).
     from meansend.artifacts import read_metadata, read_table, write_json, write_table
-    from meansend.config import load_params, section_hash_input
+    from meansend.config import load_params, stamp_params
     from meansend.recording import clear_layer, open_recording, recording_path
     from meansend.recording.camera import log_colour_segmentation, log_points
     from meansend.render import camera_from_metadata
@@ -32,7 +32,9 @@ def main(args: argparse.Namespace) -> None:
 
     cfg = load_params(args.params)
     cfg.action(args.action)
-    trials = trial_inputs(read_table(args.trials, TRIALS_SCHEMA), args.trials)
+    trials = trial_inputs(read_table(args.trials, TRIALS_SCHEMA,
+                                     params=stamp_params(cfg, "simulate", args.action)),
+                          args.trials)
     job = SegmentJob(camera_from_metadata(read_metadata(args.frames), args.frames), cfg.segment,
                      known_colours())
     clear_layer(args.rerun)
@@ -47,7 +49,7 @@ def main(args: argparse.Namespace) -> None:
                     log_colour_segmentation(rec, scene_labels(job, item))
                     for cloud in clouds:
                         log_points(rec, cloud.role, cloud.points)
-    params = section_hash_input(cfg, "segment")
+    params = stamp_params(cfg, "segment", args.action)
     write_table(args.out, points_table(scenes), params=params)
     dropped = dropped_table(scenes)
     write_table(args.dropped, dropped, params=params)

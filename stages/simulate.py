@@ -15,7 +15,7 @@ def main(args: argparse.Namespace) -> None:
     # Imported here, not at the top: the pool's spawned workers re-import this script,
     # and should not each pay for rerun and the rest (see meansend.parallel).
     from meansend.artifacts import write_json, write_table
-    from meansend.config import load_params, section_hash_input
+    from meansend.config import load_params, stamp_params
     from meansend.recording import clear_layer
     from meansend.recording.world import write_world_recording
     from meansend.simulate import SimulateJob, report, simulate_trials, trials_table
@@ -25,7 +25,7 @@ def main(args: argparse.Namespace) -> None:
                       trace_scenes=cfg.rerun.samples)
     results = simulate_trials(job, cfg.simulate.trials, workers=args.workers)
     table = trials_table(results)
-    params = section_hash_input(cfg, "seed", "simulate", f"actions.{args.action}")
+    params = stamp_params(cfg, "simulate", args.action)
     write_table(args.out, table, params=params, metadata={"meansend.action": args.action})
     metrics = report(table)
     write_json(args.report, metrics)

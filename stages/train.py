@@ -13,9 +13,9 @@ log = logging.getLogger("train")
 def main(args: argparse.Namespace) -> None:
     # Imported here, not at the top: the pool's spawned workers re-import this script,
     # and should not each pay for rerun and the rest (see meansend.parallel).
-    from meansend.artifacts import read_table, write_table, write_text
-    from meansend.config import load_params, section_hash_input
-    from meansend.learning.balance import SPLIT_SCHEMA
+    from meansend.artifacts import write_table, write_text
+    from meansend.config import load_params, stamp_params
+    from meansend.learning.balance import read_split
     from meansend.learning.curves import CurveData, curve_csv, learning_curves, plan_fits
     from meansend.learning.models import fit_final, predictions_table, save_models
     from meansend.learning.spaces import read_features
@@ -24,8 +24,8 @@ def main(args: argparse.Namespace) -> None:
     cfg = load_params(args.params)
     cfg.action(args.action)
     train = cfg.train
-    features = read_features(args.features)
-    split = read_table(args.split, SPLIT_SCHEMA)
+    features = read_features(args.features, params=stamp_params(cfg, "featurize", args.action))
+    split = read_split(args.split, params=stamp_params(cfg, "balance", args.action))
     rows = features.rows_of(split.column("scene_id").to_numpy(), args.split)
     is_test = split.column("split").to_numpy(zero_copy_only=False) == "test"
     pool, test = rows[~is_test], rows[is_test]
@@ -42,7 +42,7 @@ def main(args: argparse.Namespace) -> None:
     models = fit_final(features, pool, train.spaces, train.estimator, action=args.action,
                        seed=cfg.seed)
     save_models(args.models, models, train.spaces, train.estimator, len(pool), features)
-    params = section_hash_input(cfg, "seed", "train")
+    params = stamp_params(cfg, "train", args.action)
     write_table(args.predictions, predictions_table(features, test, models, train.spaces),
                 params=params, metadata={"meansend.action": args.action})
     logged = log_sample_predictions(args.rerun, args.action, features, models, split,

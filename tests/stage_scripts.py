@@ -15,3 +15,11 @@ def load_stage(name: str) -> ModuleType:
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+def stamp(params: Path, stage: str, action: str) -> dict:
+    """What `stage` stamps its tables of `action` with under `params`: a test's inputs to the
+    next stage carry it, as a real run's do (the stages check it)."""
+    from meansend.config import load_params, stamp_params
+
+    return stamp_params(load_params(params), stage, action)

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fixtures.synthetic_features import synthetic_features
-from stage_scripts import load_stage
+from stage_scripts import load_stage, stamp
 
 from meansend.artifacts import read_json, read_table, write_table
 from meansend.learning.balance import (
@@ -112,7 +112,8 @@ def test_ks_is_nan_without_both_outcomes():
 
 def test_balance_stage_writes_the_split_and_the_report(tmp_path, tiny_params):
     features = tmp_path / "features.parquet"
-    write_table(features, synthetic_features("lift", 80), params={})
+    write_table(features, synthetic_features("lift", 80),
+                params=stamp(tiny_params, "featurize", "lift"))
     out, report = tmp_path / "split.parquet", tmp_path / "lift.json"
     stage = load_stage("balance")
     argv = ["--params", str(tiny_params), "--action", "lift", "--features", str(features),

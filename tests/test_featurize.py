@@ -11,7 +11,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 from fixtures.synthetic_scenes import RELATIONS, synthetic_scene
-from stage_scripts import load_stage
+from stage_scripts import load_stage, stamp
 
 from meansend.artifacts import read_table, write_table
 from meansend.config.featurize import FeaturizeConfig
@@ -33,7 +33,7 @@ def scenes(n: int = 5):
     return {i: synthetic_scene(rng, RELATIONS[i % 3], 200, 120) for i in range(n)}
 
 
-def write_inputs(directory: Path, clouds) -> tuple[Path, Path]:
+def write_inputs(directory: Path, clouds, params: Path | None = None) -> tuple[Path, Path]:
     trials = pa.table({"scene_id": pa.array(list(clouds), pa.int64()),
                        "success": pa.array([i % 2 == 0 for i in clouds]),
                        "relation": pa.array([RELATIONS[i % 3] for i in clouds]),
@@ -47,8 +47,10 @@ def write_inputs(directory: Path, clouds) -> tuple[Path, Path]:
     xyz = np.concatenate(xyz)
     points = pa.table({"scene_id": pa.array(ids, pa.int64()), "role": pa.array(roles),
                        "x": xyz[:, 0], "y": xyz[:, 1], "z": xyz[:, 2]}, schema=POINTS_SCHEMA)
-    write_table(directory / "trials.parquet", trials, params={})
-    write_table(directory / "points.parquet", points, params={})
+    write_table(directory / "trials.parquet", trials,
+                params=stamp(params, "simulate", "pull") if params else {})
+    write_table(directory / "points.parquet", points,
+                params=stamp(params, "segment", "pull") if params else {})
     return directory / "trials.parquet", directory / "points.parquet"
 
 
@@ -62,7 +64,7 @@ def run(params: Path, trials: Path, points: Path, out: Path, rerun: Path, worker
 
 def test_stage_writes_one_row_per_kept_scene_deterministically(tmp_path, tiny_params):
     clouds = scenes()
-    trials, points = write_inputs(tmp_path, clouds)
+    trials, points = write_inputs(tmp_path, clouds, tiny_params)
     run(tiny_params, trials, points, tmp_path / "one.parquet", tmp_path / "rerun", 1)
     run(tiny_params, trials, points, tmp_path / "two.parquet", tmp_path / "rerun2", 2)
     assert (tmp_path / "one.parquet").read_bytes() == (tmp_path / "two.parquet").read_bytes()
@@ -81,7 +83,7 @@ def test_stage_writes_one_row_per_kept_scene_deterministically(tmp_path, tiny_pa
 
 
 def test_stage_records_pca_boxes_that_rerun_accepts(tmp_path, tiny_params):
-    trials, points = write_inputs(tmp_path, scenes(2))
+    trials, points = write_inputs(tmp_path, scenes(2), tiny_params)
     run(tiny_params, trials, points, tmp_path / "f.parquet", tmp_path / "rerun", 1)
     files = sorted(p.name for p in (tmp_path / "rerun").iterdir())
     assert files == ["scene-0.rrd"]  # the tiny profile records one sample scene
@@ -93,9 +95,9 @@ def test_stage_records_pca_boxes_that_rerun_accepts(tmp_path, tiny_params):
 
 def test_a_scene_unknown_to_the_trials_is_a_one_line_error(tmp_path, tiny_params, capsys):
     clouds = scenes(3)
-    trials, points = write_inputs(tmp_path, clouds)
+    trials, points = write_inputs(tmp_path, clouds, tiny_params)
     short = pq.read_table(trials).slice(0, 2)
-    write_table(trials, short.cast(TRIALS), params={})
+    write_table(trials, short.cast(TRIALS), params=stamp(tiny_params, "simulate", "pull"))
     with pytest.raises(SystemExit) as exit_info:
         run(tiny_params, trials, points, tmp_path / "f.parquet", tmp_path / "rerun", 1)
     assert exit_info.value.code == 2
@@ -111,5 +113,5 @@ def test_unknown_roles_and_empty_inputs(tmp_path):
     renamed = points.set_column(1, "role", pa.array(["base"] + roles[1:]))
     with pytest.raises(ArtifactError, match=r"points: unknown role 'base' \(expected other, toy\)"):
         featurize(trials, renamed, FeaturizeConfig(), workers=1)
-    table, kept = featurize(trials, points.slice(0, 0), FeaturizeConfig(), workers=1)
+    table, kept, _ = featurize(trials, points.slice(0, 0), FeaturizeConfig(), workers=1)
     assert table.num_rows == 0 and kept == [] and table.schema.equals(FEATURES_SCHEMA)

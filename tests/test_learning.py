@@ -12,7 +12,7 @@ import pyarrow as pa
 import pytest
 from fixtures.synthetic_features import synthetic_features
 from sklearn.metrics import brier_score_loss, roc_auc_score
-from stage_scripts import load_stage
+from stage_scripts import load_stage, stamp
 
 from meansend.artifacts import write_json, write_table, write_text
 from meansend.config.featurize import FeaturizeConfig
@@ -132,11 +132,12 @@ def test_features_of_featurize_schema_are_read_whatever_its_bin_counts(tmp_path)
         read_features(path)
 
 
-def write_action(root: Path, action: str, rows: list[dict], n: int) -> None:
+def write_action(root: Path, action: str, rows: list[dict], n: int, params: Path) -> None:
     """A curve.csv, features and test predictions for one action under `root`."""
     write_text(root / "train" / action / "curve.csv", curve_csv(rows))
     table = synthetic_features(action, n)
-    write_table(root / "featurize" / action / "features.parquet", table, params={})
+    write_table(root / "featurize" / action / "features.parquet", table,
+                params=stamp(params, "featurize", action))
     ids = table.column("scene_id").to_pylist()
     label = table.column("success").to_pylist()
     relation = table.column("relation").to_pylist()
@@ -147,13 +148,13 @@ def write_action(root: Path, action: str, rows: list[dict], n: int) -> None:
         "space": pa.array([s for s in SPACES for _ in ids]),
         "probability": pa.array(probability * len(SPACES), pa.float64()),
         "label": pa.array(label * len(SPACES), pa.bool_())}, schema=PREDICTIONS_SCHEMA),
-        params={})
+        params=stamp(params, "train", action))
 
 
 def test_evaluate_and_correlate_write_the_exact_formats(tmp_path, tiny_params):
     rows = curve_rows({s: [[0.55, 0.65], [0.7, 0.8]] for s in SPACES}, [10, 40])
-    write_action(tmp_path, "lift", rows, 40)
-    write_action(tmp_path, "take", [], 8)  # no curve: too few balanced scenes
+    write_action(tmp_path, "lift", rows, 40, tiny_params)
+    write_action(tmp_path, "take", [], 8, tiny_params)  # no curve: too few balanced scenes
     out = {k: tmp_path / "out" / v for k, v in (
         ("metrics", "metrics.json"), ("plot", "curves.csv"), ("figure", "curves.png"),
         ("phi", "phi.json"), ("csv", "phi.csv"), ("relations", "relations.png"))}

@@ -8,11 +8,10 @@ import sys
 from pathlib import Path
 
 import pyarrow as pa
-import pyarrow.parquet as pq
 import pytest
-from stage_scripts import load_stage
+from stage_scripts import load_stage, stamp
 
-from meansend.artifacts import read_table
+from meansend.artifacts import read_table, write_table
 from meansend.config.compose import compose_params
 from meansend.render import FRAMES_SCHEMA
 from meansend.segmentation import DROPPED_SCHEMA, OUT_OF_VIEW, POINTS_SCHEMA, TOO_FEW_POINTS
@@ -47,7 +46,8 @@ def workspace(tmp_path_factory) -> Path:
             trial(1, "plate", (0.6, -0.3, 0.0), "ball", (0.8, 0.3, 0.0)),
             trial(2, "crate", (0.9, 0.2, 0.0), "die", (0.3, 1.8, 0.0)),  # the die out of view
             trial(3, "bin", (0.8, 0.0, 0.0), "die", (0.8, 0.0, 0.011))]  # the die inside the bin
-    pq.write_table(pa.Table.from_pylist(rows, schema=TRIALS_SCHEMA), tmp / "trials.parquet")
+    write_table(tmp / "trials.parquet", pa.Table.from_pylist(rows, schema=TRIALS_SCHEMA),
+                params=stamp(tmp / "params.yaml", "simulate", "pull"))
     return tmp
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fixtures.synthetic_features import synthetic_features
-from stage_scripts import load_stage
+from stage_scripts import load_stage, stamp
 
 from meansend.artifacts import read_table, write_table
 from meansend.errors import ConfigError
@@ -113,7 +113,7 @@ def test_a_bad_estimator_is_a_config_error_naming_the_key(config, message):
 
 def run_train(tmp_path: Path, params: Path, split: Balanced, features_path: Path):
     split_path = tmp_path / "split.parquet"
-    write_table(split_path, split.table(), params={})
+    write_table(split_path, split.table(), params=stamp(params, "balance", "lift"))
     out = {"curve": tmp_path / "curve.csv", "models": tmp_path / "models",
            "predictions": tmp_path / "predictions.parquet", "rerun": tmp_path / "rerun"}
     stage = load_stage("train")
@@ -127,7 +127,7 @@ def run_train(tmp_path: Path, params: Path, split: Balanced, features_path: Path
 def test_train_stage_writes_curves_models_predictions_and_recordings(tmp_path, tiny_params):
     table = synthetic_features("lift", 60)
     features_path = tmp_path / "features.parquet"
-    write_table(features_path, table, params={})
+    write_table(features_path, table, params=stamp(tiny_params, "featurize", "lift"))
     features = features_from_table(table)
     split = balance(features.scene_id, features.success, features.cog_distance, action="lift",
                     seed=0, test_fraction=0.25)
@@ -159,7 +159,7 @@ def test_train_stage_writes_curves_models_predictions_and_recordings(tmp_path, t
 def test_train_stage_handles_an_empty_split(tmp_path, tiny_params):
     table = synthetic_features("lift", 20)
     features_path = tmp_path / "features.parquet"
-    write_table(features_path, table, params={})
+    write_table(features_path, table, params=stamp(tiny_params, "featurize", "lift"))
     empty = Balanced(np.zeros(0, np.int64), np.zeros(0, str), {})
     out = run_train(tmp_path, tiny_params, empty, features_path)
     assert out["curve"].read_text().splitlines() == [",".join(CURVE_COLUMNS)]

@@ -20,7 +20,19 @@ import yaml
 from meansend.config.root import Config
 from meansend.errors import ConfigError
 
-__all__ = ["Config", "ConfigError", "load_params", "to_dataclass", "section_hash_input"]
+__all__ = ["Config", "ConfigError", "load_params", "to_dataclass", "section_hash_input",
+           "stamp_params"]
+
+# The params sections each stage stamps its tables with (their hash, `meansend.params_hash`),
+# so that a reader of its output can check the file was made with params.yaml's values.
+# render's stamp also names the simulator's keys (stages/render.py); segment reads it unchecked.
+STAMPED: dict[str, tuple[str, ...]] = {
+    "simulate": ("seed", "simulate", "actions.{action}"),
+    "segment": ("segment",),
+    "featurize": ("featurize",),
+    "balance": ("seed", "balance"),
+    "train": ("seed", "train"),
+}
 
 
 def load_params(path: str | Path = "params.yaml") -> Config:
@@ -128,6 +140,11 @@ def section_hash_input(cfg: Config, *names: str) -> dict[str, Any]:
             node = node[part] if isinstance(node, Mapping) else getattr(node, part)
         out[name] = dataclasses.asdict(node) if dataclasses.is_dataclass(node) else node
     return out
+
+
+def stamp_params(cfg: Config, stage: str, action: str) -> dict[str, Any]:
+    """What `stage` hashes into its tables of `action` (STAMPED), for writers and readers alike."""
+    return section_hash_input(cfg, *(name.format(action=action) for name in STAMPED[stage]))
 
 
 def _join(key: str, name: str) -> str:

@@ -15,6 +15,7 @@ import numba
 import numpy as np
 import pyarrow as pa
 
+from meansend.artifacts import unique_ids
 from meansend.config.featurize import FeaturizeConfig
 from meansend.errors import ArtifactError
 from meansend.features import features_schema, relational_features
@@ -69,23 +70,46 @@ def scene_clouds(points: pa.Table, source: str) -> tuple[list[SceneClouds], list
     return scenes, missing
 
 
+def unusable_clouds(scenes: list[SceneClouds]) -> tuple[list[SceneClouds], dict[int, str]]:
+    """The scenes whose clouds are all finite, and the reason each other one is dropped
+    (naming the role), as segment records the objects it drops."""
+    kept, dropped = [], {}
+    for scene in scenes:
+        reasons = [f"{role}: {int((~np.isfinite(cloud).all(axis=1)).sum())} non-finite points"
+                   for role, cloud in (("other", scene.other), ("toy", scene.toy))
+                   if not np.isfinite(cloud).all()]
+        if reasons:
+            dropped[scene.scene_id] = "; ".join(reasons)
+        else:
+            kept.append(scene)
+    return kept, dropped
+
+
 def featurize(trials: pa.Table, points: pa.Table, config: FeaturizeConfig, *, workers: int,
-              points_source: str = "points") -> tuple[pa.Table, list[SceneClouds]]:
-    """The features table (`features_schema(config)`, ascending scene id) and its scenes.
+              points_source: str = "points", trials_source: str = "trials"
+              ) -> tuple[pa.Table, list[SceneClouds], dict[int, str]]:
+    """The features table (`features_schema(config)`, ascending scene id), its scenes, and
+    the scenes dropped for unusable points, with the reason (scene id -> reason).
 
     trials: TRIALS_COLUMNS at least; points: POINTS_SCHEMA. A scene of `points` unknown to
-    `trials` is an ArtifactError; a scene with one role missing is skipped (and logged).
+    `trials`, or a scene id twice in `trials`, is an ArtifactError; a scene with one role
+    missing is skipped (and logged); one with non-finite points is dropped with its reason.
     """
     scenes, missing = scene_clouds(points, points_source)
+    scenes, unusable = unusable_clouds(scenes)
+    for scene_id, reason in unusable.items():
+        log.warning("%s: scene %d dropped: %s", points_source, scene_id, reason)
     trial_ids = trials.column("scene_id").to_numpy()
+    unique_ids(trials_source, trial_ids)
     index = {int(s): i for i, s in enumerate(trial_ids)}
     strays = [s.scene_id for s in scenes if s.scene_id not in index]
     if strays:
         raise ArtifactError(f"{points_source}: scene {strays[0]} is not in the trials table")
-    absent = len(index) - len(scenes) - len(missing)
-    if missing or absent:
+    absent = len(index) - len(scenes) - len(missing) - len(unusable)
+    if missing or absent or unusable:
         log.info("skipped %d trials: %d without points (dropped by segment), %d with one "
-                 "object's points missing", absent + len(missing), absent, len(missing))
+                 "object's points missing, %d with non-finite points",
+                 absent + len(missing) + len(unusable), absent, len(missing), len(unusable))
     workers = pool_size(workers, len(scenes), SCENES_PER_WORKER)
     threads = max(1, (os.cpu_count() or 1) // workers)
     rows = map_chunks(functools.partial(_featurize_chunk, config=config, threads=threads), scenes,
@@ -105,7 +129,7 @@ def featurize(trials: pa.Table, points: pa.Table, config: FeaturizeConfig, *, wo
         flat = np.concatenate([r[name] for r in rows]) if rows else np.empty(0)
         values = pa.array(flat.astype(field.type.value_type.to_pandas_dtype()))
         columns[name] = pa.FixedSizeListArray.from_arrays(values, field.type.list_size)
-    return pa.Table.from_pydict(columns, schema=schema), scenes
+    return pa.Table.from_pydict(columns, schema=schema), scenes, unusable
 
 
 def _featurize_chunk(scenes: list[SceneClouds], *, config: FeaturizeConfig,

@@ -13,13 +13,17 @@ from __future__ import annotations
 import bisect
 import logging
 import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pyarrow as pa
 from scipy.stats import ks_2samp
 
+from meansend.artifacts import read_table, unique_ids
+from meansend.errors import ArtifactError
 from meansend.learning.seeds import learning_rng
 
 log = logging.getLogger(__name__)
@@ -28,6 +32,22 @@ SPLIT_SCHEMA = pa.schema([
     pa.field("scene_id", pa.int64(), nullable=False),
     pa.field("split", pa.string(), nullable=False),  # "train" or "test"
 ])
+
+
+SPLITS = ("train", "test")
+
+
+def read_split(path: str | Path, params: Mapping[str, Any] | None = None) -> pa.Table:
+    """Read balance's `split.parquet`: each scene once, each labelled train or test; else an
+    ArtifactError naming the file (a label that is neither would silently count as training)."""
+    table = read_table(path, SPLIT_SCHEMA, params=params)
+    unique_ids(path, table.column("scene_id").to_pylist())
+    for scene_id, label in zip(table.column("scene_id").to_pylist(),
+                               table.column("split").to_pylist(), strict=True):
+        if label not in SPLITS:
+            raise ArtifactError(f"{path}: scene {scene_id} has split {label!r} "
+                                f"(expected {' or '.join(SPLITS)})")
+    return table
 
 
 @dataclass(frozen=True)

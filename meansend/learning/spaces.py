@@ -7,8 +7,10 @@ only, and never part of a state space.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pyarrow as pa
@@ -90,24 +92,34 @@ def features_from_table(table: pa.Table, source: str = "features") -> FeatureSet
     scene_id = table.column("scene_id").to_numpy().astype(np.int64)
     order = np.argsort(scene_id, kind="stable")
     if len(scene_id) and np.any(np.diff(scene_id[order]) == 0):
-        raise ArtifactError(f"{source}: duplicate scene ids")
+        repeated = scene_id[order][1:][np.diff(scene_id[order]) == 0][0]
+        raise ArtifactError(f"{source}: duplicate scene id {int(repeated)}")
     blocks = {}
     for name in ("pca", *HISTOGRAMS):
         column = table.column(name).combine_chunks()
         width = column.type.list_size
         values = column.flatten().to_numpy(zero_copy_only=False).astype(np.float64)
         blocks[name] = values.reshape(len(table), width)[order]
+    cog_distance = table.column("cog_distance").to_numpy().astype(np.float64)[order]
+    # featurize drops a scene whose clouds it cannot use, so a non-finite value here is a
+    # broken file; no estimator is given one
+    for name, values in (("cog_distance", cog_distance[:, None]), *blocks.items()):
+        bad = ~np.isfinite(values).all(axis=1)
+        if bad.any():
+            raise ArtifactError(f"{source}: scene {int(scene_id[order][bad][0])} has non-finite "
+                                f"{name} values ({int(bad.sum())} scenes in all)")
     return FeatureSet(
         scene_id=scene_id[order],
         success=table.column("success").to_numpy(zero_copy_only=False).astype(bool)[order],
         relation=np.asarray(table.column("relation").to_pylist(), dtype=object)[order],
-        cog_distance=table.column("cog_distance").to_numpy().astype(np.float64)[order],
+        cog_distance=cog_distance,
         blocks=blocks)
 
 
-def read_features(path: str | Path) -> FeatureSet:
-    """Read `features.parquet` (featurize's output), checked against BASE_SCHEMA and HISTOGRAMS."""
+def read_features(path: str | Path, params: Mapping[str, Any] | None = None) -> FeatureSet:
+    """Read `features.parquet` (featurize's output), checked against BASE_SCHEMA and HISTOGRAMS
+    (and the hash of the featurize `params` that made it, if given)."""
     columns = [*BASE_SCHEMA.names, *HISTOGRAMS]
-    table = read_table(path, BASE_SCHEMA)
+    table = read_table(path, BASE_SCHEMA, params=params)
     return features_from_table(table.select([c for c in columns if c in table.column_names]),
                                str(path))
