@@ -1,0 +1,202 @@
+"""Readers check what writers stamp, and each input a stage once took unchecked is checked.
+
+A foreign or stale Parquet file, a file made with other params, a split label that is
+neither train nor test, a scene id twice, non-finite features: each is one ArtifactError
+line naming the file. Non-finite points in featurize drop the scene, with its reason
+(scene and role), recorded in the features file. A write the filesystem refuses is one line
+naming the path, and the previous file stays.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+from fixtures.synthetic_features import synthetic_features
+from stage_scripts import load_stage, stamp
+
+from meansend.artifacts import (
+    PARAMS_KEY,
+    VERSION_KEY,
+    atomic_dir,
+    iter_batches,
+    read_table,
+    write_table,
+    write_text,
+)
+from meansend.errors import ArtifactError
+from meansend.learning.balance import SPLIT_SCHEMA, read_split
+from meansend.learning.spaces import read_features
+
+SCHEMA = pa.schema([pa.field("scene_id", pa.int64(), nullable=False)])
+
+
+def _one_line(info: pytest.ExceptionInfo, *parts: str) -> str:
+    text = str(info.value)
+    assert "\n" not in text
+    for part in parts:
+        assert part in text, text
+    return text
+
+
+def test_a_foreign_parquet_file_is_refused(tmp_path):
+    path = tmp_path / "trials.parquet"
+    pq.write_table(pa.table({"scene_id": pa.array([0, 1], pa.int64())}), path)
+    with pytest.raises(ArtifactError) as info:
+        read_table(path, SCHEMA)
+    _one_line(info, str(path), "not a meansend artifact")
+    with pytest.raises(ArtifactError) as info:
+        list(iter_batches(path, SCHEMA))
+    _one_line(info, str(path), "not a meansend artifact")
+
+
+def test_a_stale_schema_version_is_refused(tmp_path):
+    path = tmp_path / "trials.parquet"
+    table = pa.table({"scene_id": pa.array([0], pa.int64())})
+    pq.write_table(table.replace_schema_metadata({VERSION_KEY: "0", PARAMS_KEY: "x"}), path)
+    with pytest.raises(ArtifactError) as info:
+        read_table(path, SCHEMA)
+    _one_line(info, str(path), "schema version 0", "stale")
+
+
+def test_a_file_made_with_other_params_is_refused(tmp_path):
+    path = tmp_path / "features.parquet"
+    write_table(path, pa.table({"scene_id": pa.array([0], pa.int64())}), params={"seed": 1})
+    assert read_table(path, SCHEMA, params={"seed": 1}).num_rows == 1
+    with pytest.raises(ArtifactError) as info:
+        read_table(path, SCHEMA, params={"seed": 2})
+    _one_line(info, str(path), "made with other params")
+
+
+def test_a_stage_refuses_an_input_of_other_params(tmp_path, tiny_params, capsys):
+    # features made under other featurize params than params.yaml's: balance says so
+    features = tmp_path / "features.parquet"
+    write_table(features, synthetic_features("lift", 40), params={"featurize": "other"})
+    stage = load_stage("balance")
+    with pytest.raises(SystemExit) as exit_info:
+        stage.run_stage(stage.main, stage.parser(), [
+            "--params", str(tiny_params), "--action", "lift", "--features", str(features),
+            "--out", str(tmp_path / "split.parquet"), "--report", str(tmp_path / "b.json")])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(features) in err[0] and "made with other params" in err[0]
+    assert not (tmp_path / "split.parquet").exists()
+
+
+def test_a_split_label_other_than_train_or_test_is_an_error(tmp_path):
+    path = tmp_path / "split.parquet"
+    table = pa.table({"scene_id": pa.array([0, 1, 2], pa.int64()),
+                      "split": pa.array(["train", "test", "validation"])}, schema=SPLIT_SCHEMA)
+    write_table(path, table, params={})
+    with pytest.raises(ArtifactError) as info:
+        read_split(path)
+    _one_line(info, str(path), "scene 2", "'validation'")
+
+
+def test_duplicate_scene_ids_are_an_error_naming_the_file(tmp_path):
+    path = tmp_path / "split.parquet"
+    write_table(path, pa.table({"scene_id": pa.array([0, 1, 1], pa.int64()),
+                                "split": pa.array(["train", "test", "test"])}, schema=SPLIT_SCHEMA),
+                params={})
+    with pytest.raises(ArtifactError) as info:
+        read_split(path)
+    _one_line(info, str(path), "duplicate scene id 1")
+    features = synthetic_features("lift", 6)
+    ids = features.column("scene_id").to_pylist()
+    ids[4] = ids[2]
+    features = features.set_column(0, "scene_id", pa.array(ids, pa.int64()))
+    path = tmp_path / "features.parquet"
+    write_table(path, features, params={})
+    with pytest.raises(ArtifactError) as info:
+        read_features(path)
+    _one_line(info, str(path), f"duplicate scene id {ids[2]}")
+
+
+@pytest.mark.parametrize("column", ["pca", "hist3d", "cog_distance"])
+def test_non_finite_features_reach_no_estimator(tmp_path, column):
+    table = synthetic_features("lift", 8)
+    index = table.schema.get_field_index(column)
+    values = table.column(column).to_pylist()
+    if isinstance(values[5], list):
+        values[5] = [float("nan"), *values[5][1:]]
+    else:
+        values[5] = float("inf")
+    table = table.set_column(index, column, pa.array(values, table.schema.field(column).type))
+    path = tmp_path / "features.parquet"
+    write_table(path, table, params={})
+    with pytest.raises(ArtifactError) as info:
+        read_features(path)
+    scene = table.column("scene_id")[5].as_py()
+    _one_line(info, str(path), f"scene {scene}", column)
+
+
+def test_nan_points_drop_the_scene_with_its_reason(tmp_path, tiny_params):
+    from test_featurize import scenes, write_inputs
+
+    clouds = scenes(4)
+    other, toy = clouds[1]
+    toy = toy.copy()
+    toy[:7] = np.nan
+    clouds[1] = (other, toy)
+    trials, points = write_inputs(tmp_path, clouds, tiny_params)
+    out = tmp_path / "features.parquet"
+    stage = load_stage("featurize")
+    stage.run_stage(stage.main, stage.parser(), [
+        "--params", str(tiny_params), "--action", "pull", "--trials", str(trials),
+        "--points", str(points), "--out", str(out), "--rerun", str(tmp_path / "rerun"),
+        "--workers", "1"])
+    kept = read_table(out, pa.schema([pa.field("scene_id", pa.int64())]))
+    assert kept.column("scene_id").to_pylist() == [0, 2]  # 3 has no toy points, 1 has NaNs
+    dropped = json.loads(pq.read_schema(out).metadata[b"meansend.dropped"])
+    assert dropped == {"1": "toy: 7 non-finite points"}
+
+
+def test_duplicate_trials_are_an_error_in_featurize(tmp_path, tiny_params, capsys):
+    from test_featurize import TRIALS, scenes, write_inputs
+
+    trials, points = write_inputs(tmp_path, scenes(3), tiny_params)
+    table = pq.read_table(trials)
+    doubled = pa.concat_tables([table, table.slice(1, 1)]).cast(TRIALS)
+    write_table(trials, doubled, params=stamp(tiny_params, "simulate", "pull"))
+    stage = load_stage("featurize")
+    with pytest.raises(SystemExit):
+        stage.run_stage(stage.main, stage.parser(), [
+            "--params", str(tiny_params), "--action", "pull", "--trials", str(trials),
+            "--points", str(points), "--out", str(tmp_path / "f.parquet"),
+            "--rerun", str(tmp_path / "rerun"), "--workers", "1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"error: {trials}: duplicate scene id 1"]
+
+
+def test_a_refused_write_is_one_line_naming_the_path(tmp_path):
+    blocker = tmp_path / "data"
+    blocker.write_text("a file where a folder should be")
+    target = blocker / "simulate" / "trials.parquet"
+    with pytest.raises(ArtifactError) as info:
+        write_table(target, pa.table({"scene_id": pa.array([0], pa.int64())}), params={})
+    _one_line(info, str(target), "cannot write")
+    # the rename refused (a folder in the way): the temporary file goes, nothing else changes
+    folder = tmp_path / "report.json"
+    folder.mkdir()
+    with pytest.raises(ArtifactError) as info:
+        write_text(folder, "{}")
+    _one_line(info, str(folder), "cannot write")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["data", "report.json"]
+
+
+def test_a_folder_is_replaced_whole_or_not_at_all(tmp_path):
+    folder = tmp_path / "models"
+    with atomic_dir(folder) as tmp:
+        (tmp / "pca.joblib").write_text("old")
+        (tmp / "3d.joblib").write_text("old")
+    with atomic_dir(folder) as tmp:
+        (tmp / "pca.joblib").write_text("new")
+    assert sorted(p.name for p in folder.iterdir()) == ["pca.joblib"]  # no stale 3d model
+    with pytest.raises(RuntimeError), atomic_dir(folder) as tmp:
+        (tmp / "pca.joblib").write_text("half")
+        raise RuntimeError("the stage failed")
+    assert (folder / "pca.joblib").read_text() == "new"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["models"]
