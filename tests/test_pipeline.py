@@ -2,11 +2,14 @@
 
 One module-scoped run (`dvc exp run -S profile=tiny`, as a user would), then checks of what
 it made, that a second `dvc repro` does nothing, and that changing one lift param makes only
-lift's chain and the cross-action stages run again.
+lift's chain and the cross-action stages run again. Last, runs that fail (a range error given
+to `dvc exp run -S`, a bad value in params.yaml, a corrupt input) must each say why in one
+line, exit non-zero and leave every output and params.yaml byte for byte as they were.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
@@ -86,6 +89,8 @@ def test_every_stage_ran(repo):
     locks = [repo["path"] / "dvc.lock", *sorted(repo["path"].glob("pipeline/*/dvc.lock"))]
     locked = {name for lock in locks for name in yaml.safe_load(lock.read_text())["stages"]}
     assert expected <= locked
+    # Rerun recordings differ byte for byte between runs: no lock records them
+    assert not any("rerun" in lock.read_text() for lock in locks)
     print(f"tiny profile: {repo['seconds']:.0f} s for {len(ran)} stages")
 
 
@@ -156,3 +161,68 @@ def test_changing_a_lift_param_reruns_only_lift_and_cross_action_stages(repo):
     ran = set(_stages(_run(["dvc", "repro"], path).stdout))
     assert "simulate@lift" in ran
     assert ran <= {f"{s}@lift" for s in PER_ACTION} | set(CROSS_ACTION), sorted(ran)
+
+
+def _outputs(path: Path) -> dict[str, str]:
+    """The digest of every pipeline output (data, models, reports but the recordings) and of
+    params.yaml and the locks, by path."""
+    params = yaml.safe_load((path / "params.yaml").read_text())
+    roots = [path / "data", path / params["paths"]["models"], path / params["paths"]["reports"]]
+    rerun = path / params["paths"]["rerun"]
+    files = [f for root in roots for f in root.rglob("*") if f.is_file() and rerun not in f.parents]
+    files += [path / "params.yaml", path / "dvc.lock", *path.glob("pipeline/*/dvc.lock")]
+    assert len(files) > 100
+    return {str(f.relative_to(path)): hashlib.sha256(f.read_bytes()).hexdigest() for f in files}
+
+
+def _fails(args: list[str], cwd: Path) -> list[str]:
+    """Run a command that must fail; the lines it printed, DVC's support footer left out."""
+    result = subprocess.run(args, cwd=cwd, env=_env(), capture_output=True, text=True,
+                            timeout=300, check=False)
+    assert result.returncode != 0, f"{' '.join(args)} succeeded:\n{result.stdout}{result.stderr}"
+    return [line for line in (result.stdout + result.stderr).splitlines()
+            if line.strip() and not line.startswith("Having any troubles?")]
+
+
+def test_a_range_error_in_exp_run_keeps_params_and_outputs(repo):
+    path = repo["path"]
+    before = _outputs(path)
+    lines = _fails(["dvc", "exp", "run", "-S", "actions.lift.lift_height=-1"], path)
+    # composition fails (the Hydra schema's check) before DVC writes params.yaml or runs a stage
+    assert len(lines) == 1, lines
+    assert "actions.lift.lift_height: must be > 0, got -1.0" in lines[0]
+    assert _outputs(path) == before
+
+
+def test_a_bad_value_in_params_yaml_keeps_the_outputs(repo):
+    path = repo["path"]
+    original = (path / "params.yaml").read_text()
+    params = yaml.safe_load(original)
+    params["actions"]["lift"]["lift_height"] = -1.0
+    (path / "params.yaml").write_text(yaml.safe_dump(params, sort_keys=False))
+    before = _outputs(path)
+    try:
+        lines = _fails(["dvc", "repro"], path)
+        errors = [line for line in lines if line.startswith("error: ")]
+        assert errors == ["error: actions.lift.lift_height: must be > 0, got -1.0"], lines
+        assert _outputs(path) == before  # simulate@lift's outputs are persistent: still there
+    finally:
+        (path / "params.yaml").write_text(original)
+
+
+def test_a_corrupt_input_fails_its_stage_and_keeps_every_output(repo):
+    path = repo["path"]
+    trials = path / "data" / "simulate" / "lift" / "trials.parquet"
+    good = trials.read_bytes()
+    trials.write_bytes(good[: len(good) // 2])
+    before = _outputs(path)
+    try:
+        lines = _fails(["dvc", "repro", "--single-item", "pipeline/render/dvc.yaml:render@lift"],
+                       path)
+        errors = [line for line in lines if line.startswith("error: ")]
+        assert len(errors) == 1 and "data/simulate/lift/trials.parquet" in errors[0], lines
+        assert _outputs(path) == before  # frames.parquet too, byte for byte
+    finally:
+        trials.write_bytes(good)
+    # the failed run recorded nothing: with the input restored, nothing is stale
+    assert json.loads(_run(["dvc", "status", "--json"], path).stdout) == {}
