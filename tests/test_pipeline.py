@@ -90,7 +90,10 @@ def test_every_stage_ran(repo):
     locked = {name for lock in locks for name in yaml.safe_load(lock.read_text())["stages"]}
     assert expected <= locked
     # Rerun recordings differ byte for byte between runs: no lock records them
-    assert not any("rerun" in lock.read_text() for lock in locks)
+    params = yaml.safe_load((repo["path"] / "params.yaml").read_text())
+    outs = [out["path"] for lock in locks for stage in yaml.safe_load(lock.read_text())["stages"].values()
+            for out in stage.get("outs", [])]
+    assert outs and not [o for o in outs if o.startswith(params["paths"]["rerun"])]
     print(f"tiny profile: {repo['seconds']:.0f} s for {len(ran)} stages")
 
 
