@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import tempfile
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
@@ -34,20 +35,68 @@ def params_hash(params: Mapping[str, Any]) -> str:
 
 @contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
-    """Yield a temporary path beside `path`; on success it replaces `path`, on error it is removed."""
+    """Yield a temporary path beside `path`; on success it replaces `path`, on error it is removed.
+
+    A write the filesystem refuses (no space, no permission, a read-only mount) is an
+    ArtifactError naming `path`, and the previous file is left as it was.
+    """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would make artifacts private to one user
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        os.close(fd)
+    except OSError as exc:
+        raise _write_error(path, exc) from None
+    try:
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp's 0600 would make artifacts private to one user
         yield Path(tmp)
         os.replace(tmp, path)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise _write_error(path, exc) from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+@contextmanager
+def atomic_dir(path: str | Path) -> Iterator[Path]:
+    """Yield a temporary folder beside `path`; on success it replaces the folder `path` whole
+    (no file of an earlier run is left in it), on error it is removed and `path` is kept."""
+    path = Path(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent))
+    except OSError as exc:
+        raise _write_error(path, exc) from None
+    try:
+        os.chmod(tmp, 0o777 & ~_umask())
+        yield tmp
+        old = None
+        if path.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".old", dir=path.parent))
+            os.replace(path, old / path.name)
+        os.replace(tmp, path)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except OSError as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise _write_error(path, exc) from None
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def _umask() -> int:
+    umask = os.umask(0)
+    os.umask(umask)
+    return umask
+
+
+def _write_error(path: Path, exc: OSError) -> ArtifactError:
+    """The one line of a write the filesystem refused: the target and the system's reason."""
+    reason = exc.strerror or (str(exc).splitlines() or [type(exc).__name__])[0]
+    return ArtifactError(f"{path}: cannot write ({reason})")
 
 
 def _with_metadata(schema: pa.Schema, params: Mapping[str, Any],
@@ -149,10 +198,37 @@ def check_schema(path: str | Path, actual: pa.Schema, expected: pa.Schema) -> No
                                 f"expected {field.type}")
 
 
-def read_table(path: str | Path, schema: pa.Schema, columns: list[str] | None = None) -> pa.Table:
-    """Read a Parquet artifact, checked against `schema`; only `columns` if given."""
+def check_stamp(path: str | Path, metadata: Mapping[str, str],
+                params: Mapping[str, Any] | None = None) -> None:
+    """The schema version this code writes, and, where the reader knows the params that made
+    the file, their hash; a foreign or stale artifact is an ArtifactError naming the file."""
+    version = metadata.get(VERSION_KEY)
+    if version is None:
+        raise ArtifactError(f"{path}: not a meansend artifact (no {VERSION_KEY} in its metadata)")
+    if version != SCHEMA_VERSION:
+        raise ArtifactError(f"{path}: schema version {version}, this code reads {SCHEMA_VERSION} "
+                            "(a stale artifact: run the stage that makes it again)")
+    if params is not None:
+        expected, found = params_hash(params), metadata.get(PARAMS_KEY)
+        if found != expected:
+            raise ArtifactError(f"{path}: made with other params than params.yaml's (hash {found}, "
+                                f"expected {expected}): run the stage that makes it again")
+
+
+def _checked(path: str | Path, schema: pa.Schema,
+             params: Mapping[str, Any] | None) -> pq.ParquetFile:
     file = _open(path)
+    meta = file.schema_arrow.metadata or {}
+    check_stamp(path, {k.decode(): v.decode() for k, v in meta.items()}, params)
     check_schema(path, file.schema_arrow, schema)
+    return file
+
+
+def read_table(path: str | Path, schema: pa.Schema, columns: list[str] | None = None, *,
+               params: Mapping[str, Any] | None = None) -> pa.Table:
+    """Read a Parquet artifact, checked against `schema` and its stamp (`check_stamp`: the
+    schema version, and the hash of `params` if given); only `columns` if given."""
+    file = _checked(path, schema, params)
     try:
         return file.read(columns=columns)
     except (pa.ArrowException, OSError) as exc:
@@ -161,15 +237,25 @@ def read_table(path: str | Path, schema: pa.Schema, columns: list[str] | None = 
 
 
 def iter_batches(path: str | Path, schema: pa.Schema, *, batch_size: int = 64,
-                 columns: list[str] | None = None) -> Iterator[pa.RecordBatch]:
-    """Stream a large artifact (rendered frames) in record batches, checked against `schema`."""
-    file = _open(path)
-    check_schema(path, file.schema_arrow, schema)
+                 columns: list[str] | None = None,
+                 params: Mapping[str, Any] | None = None) -> Iterator[pa.RecordBatch]:
+    """Stream a large artifact (rendered frames) in record batches, checked as `read_table` does."""
+    file = _checked(path, schema, params)
     try:
         yield from file.iter_batches(batch_size=batch_size, columns=columns)
     except (pa.ArrowException, OSError) as exc:
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise ArtifactError(f"{path}: truncated or corrupt Parquet data ({reason})") from None
+
+
+def unique_ids(path: str | Path, ids: Any, what: str = "scene id") -> None:
+    """Each id once; else an ArtifactError naming the file and the first repeated id."""
+    seen: set[int] = set()
+    for value in ids:
+        value = int(value)
+        if value in seen:
+            raise ArtifactError(f"{path}: duplicate {what} {value}")
+        seen.add(value)
 
 
 def write_text(path: str | Path, text: str) -> None:

@@ -2,7 +2,8 @@
 
 `load_params` is what every stage calls. `to_dataclass` turns a plain mapping into a
 dataclass, checking unknown keys and types, and running each class's `__post_init__`
-range checks; every problem is a `ConfigError` naming the full key.
+range checks; every problem is a `ConfigError` naming the full key. params.yaml must hold
+every key (`complete`): a key left out is an error, never filled from a dataclass default.
 """
 
 from __future__ import annotations
@@ -19,7 +20,19 @@ import yaml
 from meansend.config.root import Config
 from meansend.errors import ConfigError
 
-__all__ = ["Config", "ConfigError", "load_params", "to_dataclass", "section_hash_input"]
+__all__ = ["Config", "ConfigError", "load_params", "to_dataclass", "section_hash_input",
+           "stamp_params"]
+
+# The params sections each stage stamps its tables with (their hash, `meansend.params_hash`),
+# so that a reader of its output can check the file was made with params.yaml's values.
+# render's stamp also names the simulator's keys (stages/render.py); segment reads it unchecked.
+STAMPED: dict[str, tuple[str, ...]] = {
+    "simulate": ("seed", "simulate", "actions.{action}"),
+    "segment": ("segment",),
+    "featurize": ("featurize",),
+    "balance": ("seed", "balance"),
+    "train": ("seed", "train"),
+}
 
 
 def load_params(path: str | Path = "params.yaml") -> Config:
@@ -35,11 +48,15 @@ def load_params(path: str | Path = "params.yaml") -> Config:
         raise ConfigError(f"{path}: not valid YAML{where}") from None
     if not isinstance(raw, Mapping):
         raise ConfigError(f"{path}: expected a mapping of params sections")
-    return to_dataclass(Config, raw, "")
+    return to_dataclass(Config, raw, "", complete=True)
 
 
-def to_dataclass(cls: type, data: Any, key: str) -> Any:
-    """Build dataclass `cls` from mapping `data` found at dotted `key`, validating as it goes."""
+def to_dataclass(cls: type, data: Any, key: str, *, complete: bool = False) -> Any:
+    """Build dataclass `cls` from mapping `data` found at dotted `key`, validating as it goes.
+
+    With `complete`, every field must be in `data` (at every depth); without it, a field
+    left out takes its default (for tests and code that build one section).
+    """
     if not isinstance(data, Mapping):
         raise ConfigError(f"{key or '<root>'}: expected a mapping, got {_show(data)}")
     fields = {f.name: f for f in dataclasses.fields(cls)}
@@ -51,9 +68,10 @@ def to_dataclass(cls: type, data: Any, key: str) -> Any:
     for name, field in fields.items():
         full = _join(key, name)
         if name in data:
-            values[name] = _convert(hints[name], data[name], full)
-        elif field.default is dataclasses.MISSING and field.default_factory is dataclasses.MISSING:
-            raise ConfigError(f"{full}: missing required key")
+            values[name] = _convert(hints[name], data[name], full, complete)
+        elif complete or (field.default is dataclasses.MISSING
+                          and field.default_factory is dataclasses.MISSING):
+            raise ConfigError(f"{full}: missing key (run `meansend params` to compose conf/)")
     try:
         return cls(**values)
     except ConfigError as exc:
@@ -63,7 +81,7 @@ def to_dataclass(cls: type, data: Any, key: str) -> Any:
             from None
 
 
-def _convert(hint: Any, value: Any, key: str) -> Any:
+def _convert(hint: Any, value: Any, key: str, complete: bool) -> Any:
     origin = typing.get_origin(hint)
     args = typing.get_args(hint)
     if dataclasses.is_dataclass(hint):
@@ -72,12 +90,12 @@ def _convert(hint: Any, value: Any, key: str) -> Any:
                 hint = hint.schema_for(value)
             except ConfigError as exc:
                 raise ConfigError(f"{key}.{exc}") from None
-        return to_dataclass(hint, value, key)
+        return to_dataclass(hint, value, key, complete=complete)
     if origin in (typing.Union, types.UnionType):
         if value is None and type(None) in args:
             return None
         inner = [a for a in args if a is not type(None)]
-        return _convert(inner[0], value, key)
+        return _convert(inner[0], value, key, complete)
     if origin is typing.Literal:
         if value not in args:
             raise ConfigError(f"{key}: {_show(value)} is not one of {', '.join(map(str, args))}")
@@ -86,12 +104,12 @@ def _convert(hint: Any, value: Any, key: str) -> Any:
         if not isinstance(value, list | tuple):
             raise ConfigError(f"{key}: expected a list, got {_show(value)}")
         item = args[0] if args else Any
-        return [_convert(item, v, f"{key}[{i}]") for i, v in enumerate(value)]
+        return [_convert(item, v, f"{key}[{i}]", complete) for i, v in enumerate(value)]
     if origin in (dict, Mapping):
         if not isinstance(value, Mapping):
             raise ConfigError(f"{key}: expected a mapping, got {_show(value)}")
         item = args[1] if len(args) == 2 else Any
-        return {str(k): _convert(item, v, _join(key, str(k))) for k, v in value.items()}
+        return {str(k): _convert(item, v, _join(key, str(k)), complete) for k, v in value.items()}
     if hint is Any:
         return value
     if hint is bool:
@@ -122,6 +140,11 @@ def section_hash_input(cfg: Config, *names: str) -> dict[str, Any]:
             node = node[part] if isinstance(node, Mapping) else getattr(node, part)
         out[name] = dataclasses.asdict(node) if dataclasses.is_dataclass(node) else node
     return out
+
+
+def stamp_params(cfg: Config, stage: str, action: str) -> dict[str, Any]:
+    """What `stage` hashes into its tables of `action` (STAMPED), for writers and readers alike."""
+    return section_hash_input(cfg, *(name.format(action=action) for name in STAMPED[stage]))
 
 
 def _join(key: str, name: str) -> str:
