@@ -238,6 +238,12 @@ render:
     diffuse: 0.4
     specular: 0.0
     shadow: false
+  window:
+    enabled: true
+    margin_px: 2
+    join_px: 16000
+  depth_storage:
+    step_m: 0.0001
 segment:
   min_points: 10
   max_chroma_distance: 0.06

@@ -1,29 +1,33 @@
-"""Benchmark of the render stage: milliseconds per Kinect frame, split into its parts.
+"""Benchmark of the render stage: core-seconds per Kinect frame, split into its parts.
 
-    .venv/bin/python benchmarks/render.py [--frames 5] [--params params.yaml] [--trials PATH]
+    .venv/bin/python benchmarks/render.py [--frames 6] [--params params.yaml] [--trials PATH]
 
 Renders scenes (the first rows of a trials.parquet, or hand-made ones on the table) at the
-params' resolution in one process and prints the time per frame of the rebuild, the
-TinyRenderer call, the depth noise model and the colour noise. TinyRenderer is timed both
-ways, as a ratio measured on the same scenes: one pass over the whole world (the baseline),
-and the render stage's way, the robot and objects alone composited over the table and floor
-drawn once (`meansend.render.static_background`).
+params' resolution in one process, the render stage's way (`meansend.render.render_scene`:
+a window around each object, over the table and floor drawn once), and prints the process
+time per frame of the rebuild, TinyRenderer's windows and the noise model, then the same
+scenes drawn whole (the region of interest off) as the baseline, each in core-seconds and
+in reference units (`benchmarks/reference.py`, timed in the same run).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from meansend.artifacts import read_table
 from meansend.config import load_params
-from meansend.render import RenderJob, capture_scene, static_background
-from meansend.seeding import scene_rng
-from meansend.sensor import camera_from_config, render_view, true_view
-from meansend.sensor.noise import kinect_depth, noisy_colour
+from meansend.render import RenderJob, render_scene, static_background
+from meansend.sensor import camera_from_config
 from meansend.world import Simulator, palette, rebuild
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from reference import reference_unit_seconds  # noqa: E402
 
 OBJECTS = [("board", "small cube"), ("bowl", "die"), ("crate", "ball"), ("plate", "duck"),
            ("tray", "lego brick"), ("pot", "cylinder")]
@@ -45,9 +49,29 @@ def handmade_trials(n: int) -> list[dict]:
     return rows
 
 
+def time_frames(job: RenderJob, trials: list[dict]) -> dict[str, float]:
+    """Median core-seconds per frame: the rebuild alone, and the whole `render_scene`."""
+    camera = camera_from_config(job.render.camera)
+    background = static_background(job, camera)
+    rebuilds, totals, drawn = [], [], []
+    with Simulator(job.simulate, visual=True) as sim:
+        for trial in trials:
+            t0 = time.process_time()
+            rebuild(sim, trial)
+            rebuilds.append(time.process_time() - t0)
+        for trial in trials:
+            t0 = time.process_time()
+            frame = render_scene(sim, trial, camera, job, background)
+            totals.append(time.process_time() - t0)
+            drawn.append(sum(w.pixels for w in frame.drawn))
+    k = camera.intrinsics
+    return {"rebuild": float(np.median(rebuilds)), "frame": float(np.median(totals)),
+            "drawn": float(np.median(drawn)) / (k.width * k.height)}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=5)
+    parser.add_argument("--frames", type=int, default=6)
     parser.add_argument("--params", default="params.yaml")
     parser.add_argument("--trials", default=None, help="a trials.parquet to take scenes from")
     args = parser.parse_args()
@@ -58,48 +82,29 @@ def main() -> None:
         trials = read_table(args.trials, TRIALS_SCHEMA).slice(0, args.frames).to_pylist()
     else:
         trials = handmade_trials(args.frames)
-    camera = camera_from_config(cfg.render.camera)
     job = RenderJob(cfg.seed, "benchmark", cfg.simulate, cfg.render)
-    t0 = time.perf_counter()
-    background = static_background(job, camera)
-    once = time.perf_counter() - t0
-    times = {"rebuild": [], "tinyrenderer": [], "two-pass": [], "depth noise": [],
-             "colour noise": []}
-    with Simulator(cfg.simulate, visual=True) as sim, \
-            Simulator(cfg.simulate, visual=True) as moving:
-        for trial in trials:
-            rng = scene_rng(cfg.seed, "benchmark", int(trial["scene_id"]), stream="render")
-            t0 = time.perf_counter()
-            rebuild(sim, trial)
-            t1 = time.perf_counter()
-            view = render_view(sim.client, camera, cfg.render.light)
-            t2 = time.perf_counter()
-            kinect_depth(view.depth, camera.intrinsics, cfg.render.noise, rng)
-            t3 = time.perf_counter()
-            noisy_colour(view.colour, cfg.render.noise.colour, rng)
-            t4 = time.perf_counter()
-            bodies = rebuild(moving, trial)
-            t5 = time.perf_counter()
-            if background is not None:
-                true_view(capture_scene(moving, bodies, camera, cfg.render.light, background),
-                          camera)
-            t6 = time.perf_counter()
-            for key, dt in zip(times, (t1 - t0, t2 - t1, t6 - t5, t3 - t2, t4 - t3), strict=True):
-                times[key].append(1000.0 * dt)
+    whole = dataclasses.replace(job, render=dataclasses.replace(
+        cfg.render, window=dataclasses.replace(cfg.render.window, enabled=False)))
+    camera = camera_from_config(cfg.render.camera)
+    t0 = time.process_time()
+    static_background(job, camera)
+    once = time.process_time() - t0
+    unit = reference_unit_seconds()
+    windows = time_frames(job, trials)
+    full = time_frames(whole, trials)
+    unit = min(unit, reference_unit_seconds())
     k = camera.intrinsics
-    median = {key: float(np.median(values)) for key, values in times.items()}
-    print(f"render: {len(trials)} frames at {k.width} x {k.height}, one process")
-    for key, value in median.items():
-        note = "  (robot and objects, over the table and floor)" if key == "two-pass" else ""
-        print(f"  {key:<14} {value:7.1f} ms/frame (median){note}")
-    if background is None:
-        print("  shadows are on: the render stage draws every frame in one pass")
-        return
-    print(f"  background     {1000.0 * once:7.1f} ms once per worker")
-    print(f"  one pass / two-pass: {median['tinyrenderer'] / median['two-pass']:.2f}x")
-    stage = median["rebuild"] + median["two-pass"] + median["depth noise"] + median["colour noise"]
-    print(f"  total          {stage:7.1f} ms/frame as the render stage does it "
-          f"({stage + median['tinyrenderer'] - median['two-pass']:.1f} in one pass)")
+    print(f"render: {len(trials)} frames at {k.width} x {k.height}, one process; "
+          f"reference unit {unit * 1e3:.2f} ms")
+
+    def line(name: str, seconds: float) -> None:
+        print(f"  {name:<34} {seconds:.4f} core-s/frame  {seconds / unit:6.2f} units")
+
+    line("rebuild", windows["rebuild"])
+    line(f"frame, windows ({100 * windows['drawn']:.1f}% drawn)", windows["frame"])
+    line("frame, whole image (baseline)", full["frame"])
+    print(f"  background (table, floor)          {once:.4f} core-s once per worker")
+    print(f"  whole / windows: {full['frame'] / windows['frame']:.2f}x")
 
 
 if __name__ == "__main__":

@@ -57,12 +57,14 @@ def _with_metadata(schema: pa.Schema, params: Mapping[str, Any],
 
 
 def write_table(path: str | Path, table: pa.Table, *, params: Mapping[str, Any],
-                metadata: Mapping[str, str] | None = None) -> None:
-    """Write `table` (already in its explicit schema) atomically as zstd Parquet."""
+                metadata: Mapping[str, str] | None = None,
+                options: Mapping[str, Any] | None = None) -> None:
+    """Write `table` (already in its explicit schema) atomically as zstd Parquet; `options`:
+    more keyword arguments of pyarrow's Parquet writer (encodings, compression level)."""
     table = table.replace_schema_metadata(None)
     table = table.cast(_with_metadata(table.schema, params, metadata))
     with atomic_path(path) as tmp:
-        pq.write_table(table, tmp, compression="zstd", write_statistics=False)
+        pq.write_table(table, tmp, compression="zstd", write_statistics=False, **(options or {}))
 
 
 class TableWriter:
@@ -70,16 +72,19 @@ class TableWriter:
 
     Rows are buffered across `write` calls, so the file's bytes depend only on the rows and
     `rows_per_group`, not on how the caller batched them (chunks of a worker pool). Use as a
-    context manager; the last, shorter row group is written when the block ends.
+    context manager; the last, shorter row group is written when the block ends. `options`:
+    more keyword arguments of pyarrow's ParquetWriter (encodings, compression level).
     """
 
     def __init__(self, path: str | Path, schema: pa.Schema, *, params: Mapping[str, Any],
-                 metadata: Mapping[str, str] | None = None, rows_per_group: int = 32) -> None:
+                 metadata: Mapping[str, str] | None = None, rows_per_group: int = 32,
+                 options: Mapping[str, Any] | None = None) -> None:
         if rows_per_group < 1:
             raise ValueError(f"rows_per_group must be >= 1, got {rows_per_group}")
         self._path = Path(path)
         self._schema = _with_metadata(schema, params, metadata)
         self._rows_per_group = rows_per_group
+        self._options = dict(options or {})
         self._pending: list[pa.Table] = []
         self._pending_rows = 0
         self._context = atomic_path(self._path)
@@ -88,7 +93,7 @@ class TableWriter:
     def __enter__(self) -> TableWriter:
         tmp = self._context.__enter__()
         self._writer = pq.ParquetWriter(tmp, self._schema, compression="zstd",
-                                        write_statistics=False)
+                                        write_statistics=False, **self._options)
         return self
 
     def write(self, table: pa.Table) -> None:

@@ -20,18 +20,19 @@ import numpy as np
 import pyarrow as pa
 from scipy import ndimage
 
-from meansend.artifacts import iter_batches
 from meansend.config.segment import SegmentConfig
 from meansend.errors import ArtifactError
 from meansend.parallel import imap_chunks
 from meansend.render import (
-    FRAMES_SCHEMA,
     LABELS,
     ROLES,
     SCENES_PER_CHUNK,
-    decode_frame,
+    DepthCodec,
+    Frame,
+    FrameWindow,
+    iter_frames,
 )
-from meansend.sensor.camera import Camera, backproject, project
+from meansend.sensor.camera import Camera, Window, backproject, project
 from meansend.world import palette
 
 # A frame takes about 15 ms and a spawned worker about 0.7 s to start: fewer frames per
@@ -46,6 +47,10 @@ POINTS_SCHEMA = pa.schema([
     pa.field("z", pa.float32(), nullable=False),
 ])
 """One row per point: robot frame, metres. Only scenes whose two objects were both kept."""
+
+# Back-projected coordinates repeat (a pixel grid, quantised depth), so the dictionary
+# suits them; zstd's level 6 packs them a tenth smaller than its default level 1.
+POINTS_OPTIONS = {"compression_level": 6}
 
 DROPPED_SCHEMA = pa.schema([
     pa.field("scene_id", pa.int64(), nullable=False),
@@ -159,25 +164,48 @@ def object_clouds(depth: np.ndarray, colour: np.ndarray, truth: np.ndarray, came
                   targets: Mapping[str, Sequence[int]], positions: Mapping[str, Sequence[float]],
                   known: Sequence[Sequence[int]],
                   cfg: SegmentConfig) -> tuple[np.ndarray, list[ObjectCloud]]:
-    """Segment one frame: the label image (H, W) uint8 and one `ObjectCloud` per role.
+    """Segment one whole frame: the label image (H, W) uint8 and one `ObjectCloud` per role.
 
     depth (H, W) float32 metres (NaN = no reading), colour (H, W, 3) uint8, truth (H, W)
     uint8 ground-truth labels (for the IoU only); targets: colour per role; positions: each
     object's centre (3,) metres, robot frame, used only to name why an object was dropped.
     """
-    labels = segment_colours(colour, targets, known, cfg)
+    k = camera.intrinsics
+    frame = Frame(-1, (FrameWindow(Window.image(k), depth, colour, truth),))
+    labels, clouds = frame_clouds(frame, camera, targets, positions, known, cfg)
+    return labels[0], clouds
+
+
+def frame_clouds(frame: Frame, camera: Camera, targets: Mapping[str, Sequence[int]],
+                 positions: Mapping[str, Sequence[float]], known: Sequence[Sequence[int]],
+                 cfg: SegmentConfig) -> tuple[list[np.ndarray], list[ObjectCloud]]:
+    """Segment a frame window by window: the label image (h, w) uint8 of each window, and one
+    `ObjectCloud` per role, its points those of every window in order (row-major in each),
+    each window back-projected with its own intrinsics (the camera's, offset).
+
+    `camera` is the whole image's; pixels outside the windows are neither object, in the
+    colour segmentation as in the ground truth, so the IoU is that of the whole image.
+    """
+    labels = [segment_colours(w.colour, targets, known, cfg) for w in frame.windows]
     clouds = []
     for role in ROLES:
-        mask = labels == LABELS[role]
-        pixels = int(np.count_nonzero(mask))
-        if cfg.rim_filter and pixels:
-            mask = consistent_rim(depth, mask, cfg.rim_tolerance)
-        points = backproject(depth, mask, camera).astype(np.float32)
+        parts, pixels, both, either = [], 0, 0, 0
+        for window, label in zip(frame.windows, labels, strict=True):
+            mask = label == LABELS[role]
+            truth = window.mask == LABELS[role]
+            n = int(np.count_nonzero(mask))
+            pixels += n
+            both += int(np.count_nonzero(mask & truth))
+            either += int(np.count_nonzero(mask | truth))
+            if cfg.rim_filter and n:
+                mask = consistent_rim(window.depth, mask, cfg.rim_tolerance)
+            parts.append(backproject(window.depth, mask, camera.window(window.window)))
+        points = (np.concatenate(parts) if parts else np.empty((0, 3))).astype(np.float32)
         reason = None
         if len(points) < cfg.min_points:
             reason = TOO_FEW_POINTS if in_view(positions[role], camera) else OUT_OF_VIEW
-        clouds.append(ObjectCloud(role, points, pixels, iou(labels == LABELS[role],
-                                                            truth == LABELS[role]), reason))
+        clouds.append(ObjectCloud(role, points, pixels, both / either if either else float("nan"),
+                                  reason))
     return labels, clouds
 
 
@@ -252,20 +280,21 @@ class SegmentJob:
     camera: Camera
     cfg: SegmentConfig
     known: tuple[tuple[int, int, int], ...]
+    codec: DepthCodec
 
 
 @dataclass(frozen=True)
 class SceneInput:
-    """One scene to segment: its frames.parquet row (bytes) and, from its trial, the colour
-    ((3,) uint8 RGB) and base position ((3,) metres, robot frame) of each role."""
+    """One scene to segment: its frame (decoded from frames.parquet) and, from its trial, the
+    colour ((3,) uint8 RGB) and base position ((3,) metres, robot frame) of each role."""
 
-    row: dict[str, Any]
+    frame: Frame
     targets: dict[str, tuple[int, int, int]]
     positions: dict[str, tuple[float, float, float]]
 
     @property
     def scene_id(self) -> int:
-        return int(self.row["scene_id"])
+        return self.frame.scene_id
 
 
 def known_colours() -> tuple[tuple[int, int, int], ...]:
@@ -282,17 +311,20 @@ def trial_inputs(trials: pa.Table, path: str = "trials.parquet") -> dict[int, di
     return {int(row["scene_id"]): row for row in trials.select(columns).to_pylist()}
 
 
-def segment_scene(job: SegmentJob, item: SceneInput) -> tuple[np.ndarray, list[ObjectCloud]]:
-    """The label image (H, W) uint8 and the clouds of one scene."""
-    frame = decode_frame(item.row, job.camera.intrinsics)
-    return object_clouds(frame.depth, frame.colour, frame.mask, job.camera, item.targets,
-                         item.positions, job.known, job.cfg)
+def segment_scene(job: SegmentJob, item: SceneInput) -> tuple[list[np.ndarray],
+                                                             list[ObjectCloud]]:
+    """The label image (h, w) uint8 of each window and the clouds of one scene."""
+    return frame_clouds(item.frame, job.camera, item.targets, item.positions, job.known, job.cfg)
 
 
 def scene_labels(job: SegmentJob, item: SceneInput) -> np.ndarray:
-    """The label image (H, W) uint8 of one scene alone (what `segment_scene` returns first)."""
-    colour = decode_frame(item.row, job.camera.intrinsics).colour
-    return segment_colours(colour, item.targets, job.known, job.cfg)
+    """The label image (H, W) uint8 of one scene's whole image (0 outside its windows)."""
+    k = job.camera.intrinsics
+    labels = np.zeros((k.height, k.width), dtype=np.uint8)
+    for window in item.frame.windows:
+        labels[window.window.slices] = segment_colours(window.colour, item.targets, job.known,
+                                                       job.cfg)
+    return labels
 
 
 def segment_chunk(job: SegmentJob, items: list[SceneInput]) -> list[list[ObjectCloud]]:
@@ -300,19 +332,16 @@ def segment_chunk(job: SegmentJob, items: list[SceneInput]) -> list[list[ObjectC
     return [segment_scene(job, item)[1] for item in items]
 
 
-def scene_inputs(batch: pa.RecordBatch, trials: Mapping[int, Mapping[str, Any]],
-                 path: str = "frames.parquet") -> list[SceneInput]:
-    """The scenes of a batch of frames.parquet rows, joined with their trial rows (by scene_id)."""
-    items = []
-    for row in batch.to_pylist():
-        trial = trials.get(int(row["scene_id"]))
-        if trial is None:
-            raise ArtifactError(f"{path}: scene {row['scene_id']} is not in the trials "
-                                "(frames older than trials.parquet? re-run render)")
-        items.append(SceneInput(
-            row, {role: tuple(int(c) for c in trial[f"{role}_color"]) for role in ROLES},
-            {role: tuple(float(c) for c in trial[f"{role}_position"]) for role in ROLES}))
-    return items
+def scene_input(frame: Frame, trials: Mapping[int, Mapping[str, Any]],
+                path: str = "frames.parquet") -> SceneInput:
+    """A frame joined with its trial row (by scene_id)."""
+    trial = trials.get(frame.scene_id)
+    if trial is None:
+        raise ArtifactError(f"{path}: scene {frame.scene_id} is not in the trials "
+                            "(frames older than trials.parquet? re-run render)")
+    return SceneInput(
+        frame, {role: tuple(int(c) for c in trial[f"{role}_color"]) for role in ROLES},
+        {role: tuple(float(c) for c in trial[f"{role}_position"]) for role in ROLES})
 
 
 def segment_frames(path: str, trials: Mapping[int, Mapping[str, Any]], job: SegmentJob, *,
@@ -323,11 +352,11 @@ def segment_frames(path: str, trials: Mapping[int, Mapping[str, Any]], job: Segm
     sent: deque[SceneInput] = deque()  # the scenes in flight, in order, to pair with results
 
     def scenes() -> Iterator[SceneInput]:
-        for batch in iter_batches(path, FRAMES_SCHEMA, batch_size=SCENES_PER_CHUNK):
-            for item in scene_inputs(batch, trials, path):
-                seen.add(item.scene_id)
-                sent.append(item)
-                yield item
+        for frame in iter_frames(path, job.camera.intrinsics, job.codec):
+            item = scene_input(frame, trials, path)
+            seen.add(item.scene_id)
+            sent.append(item)
+            yield item
 
     for clouds in imap_chunks(functools.partial(segment_chunk, job), scenes(), workers=workers,
                               desc=desc, chunk_size=SCENES_PER_CHUNK, total=len(trials),

@@ -16,7 +16,7 @@ def main(args: argparse.Namespace) -> None:
     from meansend.artifacts import read_table, write_table
     from meansend.config import load_params, section_hash_input
     from meansend.features import pca_state
-    from meansend.features.table import TRIALS_COLUMNS, featurize
+    from meansend.features.table import FEATURES_OPTIONS, TRIALS_COLUMNS, featurize
     from meansend.recording import clear_layer, open_recording, recording_path
     from meansend.recording.pca import log_pca_box
     from meansend.segmentation import POINTS_SCHEMA
@@ -28,7 +28,7 @@ def main(args: argparse.Namespace) -> None:
     table, scenes = featurize(trials, points, cfg.featurize, workers=args.workers,
                               points_source=args.points)
     write_table(args.out, table, params=section_hash_input(cfg, "featurize"),
-                metadata={"meansend.action": args.action})
+                metadata={"meansend.action": args.action}, options=FEATURES_OPTIONS)
     rerun_dir = clear_layer(args.rerun)
     samples = [s for s in scenes if s.scene_id < cfg.rerun.samples]
     for scene in samples:

@@ -21,10 +21,12 @@ def main(args: argparse.Namespace) -> None:
     from meansend.recording import clear_layer, open_recording, recording_path
     from meansend.recording.camera import log_camera, log_images
     from meansend.render import (
-        FRAMES_PER_ROW_GROUP,
+        FRAMES_OPTIONS,
         FRAMES_SCHEMA,
+        WINDOWS_PER_ROW_GROUP,
+        DepthCodec,
         RenderJob,
-        camera_metadata,
+        frames_metadata,
         frames_table,
         render_frames,
     )
@@ -39,23 +41,27 @@ def main(args: argparse.Namespace) -> None:
     job = RenderJob(cfg.seed, args.action, cfg.simulate, cfg.render)
     params = section_hash_input(cfg, "seed", *(f"simulate.{k}" for k in SIMULATOR_KEYS), "render")
     clear_layer(args.rerun)
-    missing = []
-    metadata = camera_metadata(camera)
-    with TableWriter(args.out, FRAMES_SCHEMA, params=params, metadata=metadata,
-                     rows_per_group=FRAMES_PER_ROW_GROUP) as out:
+    k = camera.intrinsics
+    codec = DepthCodec.of(cfg.render)
+    drawn, kept = [], []  # fractions of the image, per frame
+    with TableWriter(args.out, FRAMES_SCHEMA, params=params, metadata=frames_metadata(camera, codec),
+                     rows_per_group=WINDOWS_PER_ROW_GROUP, options=FRAMES_OPTIONS) as out:
         for frames in render_frames(trials, job, workers=args.workers):
-            out.write(frames_table(frames))
-            missing.extend(np.isnan(f.depth).mean() for f in frames)
+            out.write(frames_table(frames, codec))
+            drawn.extend(sum(w.pixels for w in f.drawn) / (k.width * k.height) for f in frames)
+            kept.extend(sum(w.window.pixels for w in f.windows) / (k.width * k.height)
+                        for f in frames)
             for frame in frames:
                 if frame.scene_id < cfg.rerun.samples:
                     path = recording_path(args.rerun, frame.scene_id)
                     with open_recording(args.action, frame.scene_id, path) as rec:
                         log_camera(rec, camera)
-                        log_images(rec, frame.colour, frame.depth, frame.mask)
-    log.info("%s: read %d trials, wrote %d frames (%d x %d, median %.1f%% without depth) to %s",
-             args.action, len(trials), len(missing), camera.intrinsics.width,
-             camera.intrinsics.height, 100 * float(np.median(missing)) if missing else 0.0,
-             Path(args.out))
+                        depth, colour, mask = frame.full(k)
+                        log_images(rec, colour, depth, mask)
+    log.info("%s: read %d trials, wrote %d frames (%d x %d; drew %.1f%% of the image, kept "
+             "%.1f%%, medians) to %s", args.action, len(trials), len(kept), k.width, k.height,
+             100 * float(np.median(drawn)) if drawn else 0.0,
+             100 * float(np.median(kept)) if kept else 0.0, Path(args.out))
 
 
 def parser() -> argparse.ArgumentParser:

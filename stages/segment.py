@@ -17,8 +17,9 @@ def main(args: argparse.Namespace) -> None:
     from meansend.config import load_params, section_hash_input
     from meansend.recording import clear_layer, open_recording, recording_path
     from meansend.recording.camera import log_colour_segmentation, log_points
-    from meansend.render import camera_from_metadata
+    from meansend.render import camera_from_metadata, codec_from_metadata
     from meansend.segmentation import (
+        POINTS_OPTIONS,
         SegmentJob,
         dropped_table,
         known_colours,
@@ -33,8 +34,9 @@ def main(args: argparse.Namespace) -> None:
     cfg = load_params(args.params)
     cfg.action(args.action)
     trials = trial_inputs(read_table(args.trials, TRIALS_SCHEMA), args.trials)
-    job = SegmentJob(camera_from_metadata(read_metadata(args.frames), args.frames), cfg.segment,
-                     known_colours())
+    metadata = read_metadata(args.frames)
+    job = SegmentJob(camera_from_metadata(metadata, args.frames), cfg.segment, known_colours(),
+                     codec_from_metadata(metadata, args.frames))
     clear_layer(args.rerun)
     scenes = []
     for batch in segment_frames(args.frames, trials, job, workers=args.workers,
@@ -48,7 +50,7 @@ def main(args: argparse.Namespace) -> None:
                     for cloud in clouds:
                         log_points(rec, cloud.role, cloud.points)
     params = section_hash_input(cfg, "segment")
-    write_table(args.out, points_table(scenes), params=params)
+    write_table(args.out, points_table(scenes), params=params, options=POINTS_OPTIONS)
     dropped = dropped_table(scenes)
     write_table(args.dropped, dropped, params=params)
     report = segment_report(scenes)

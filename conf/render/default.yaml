@@ -43,3 +43,11 @@ light:
   diffuse: 0.4
   specular: 0.0
   shadow: false
+# Region-of-interest rendering: only a window around each object is drawn and kept.
+window:
+  enabled: true
+  margin_px: 2               # pixels kept around the objects' pixels
+  join_px: 16000             # draw both objects in one window when it costs at most this many more pixels
+# Depth without quantisation is stored in uint16 steps of this (with it: disparity levels, exact).
+depth_storage:
+  step_m: 0.0001

@@ -166,7 +166,45 @@ class LightConfig:
 
 
 @dataclass
+class WindowConfig:
+    """Region-of-interest rendering: TinyRenderer draws only a window around each object's
+    projected bounds, wide enough that the noise model reads there what it reads in the
+    whole frame, and the frame keeps the part around each object's pixels.
+
+    enabled: false draws the whole frame (the frame still keeps only the objects' part).
+    margin_px: pixels kept around the objects' pixels in the frame.
+    join_px: two objects' windows are drawn as one when that window has at most this many
+    pixels more than the two apart (each drawing has a fixed cost: every body is drawn).
+    """
+
+    enabled: bool = True
+    margin_px: int = 2
+    join_px: int = 16000
+
+    def __post_init__(self) -> None:
+        require(self.margin_px >= 1, "margin_px", f"must be >= 1, got {self.margin_px}")
+        require(self.join_px >= 0, "join_px", f"must be >= 0, got {self.join_px}")
+
+
+@dataclass
+class DepthStorageConfig:
+    """How frames.parquet stores depth without quantisation (with it, depth is stored as
+    its disparity level, exactly): uint16 steps of `step_m` metres (rounding <= step_m/2)."""
+
+    step_m: float = 0.0001
+
+    def __post_init__(self) -> None:
+        positive(self.step_m, "step_m")
+
+
+@dataclass
 class RenderConfig:
     camera: CameraConfig = field(default_factory=CameraConfig)
     noise: NoiseConfig = field(default_factory=NoiseConfig)
     light: LightConfig = field(default_factory=LightConfig)
+    window: WindowConfig = field(default_factory=WindowConfig)
+    depth_storage: DepthStorageConfig = field(default_factory=DepthStorageConfig)
+
+    def __post_init__(self) -> None:
+        require(self.camera.far / self.depth_storage.step_m < 65535, "depth_storage.step_m",
+                f"too small for camera.far={self.camera.far} in uint16 steps")

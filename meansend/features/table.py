@@ -33,6 +33,14 @@ TRIALS_COLUMNS = pa.schema([
 ])
 """The columns of `meansend.simulate.TRIALS_SCHEMA` that featurize reads."""
 
+# How features.parquet is stored (pyarrow's Parquet writer options): the floats with their
+# bytes split into streams of like bytes (exponents together, mantissas apart), which zstd
+# packs to about half of what the dictionary it would otherwise try does; values unchanged.
+FEATURES_OPTIONS = {"use_dictionary": ["scene_id", "success", "relation"],
+                    "column_encoding": {name: "BYTE_STREAM_SPLIT" for name in (
+                        "cog_distance", "pca.list.element", "hist1d.list.element",
+                        "hist2d.list.element", "hist3d.list.element")}}
+
 
 @dataclass(frozen=True)
 class SceneClouds:

@@ -8,6 +8,7 @@ frame, in metres, not the distance along the ray.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import asdict, dataclass
 
@@ -45,6 +46,63 @@ class Intrinsics:
         return cls(**json.loads(text))
 
 
+@dataclass(frozen=True, order=True)
+class Window:
+    """A rectangle of the image: columns u0 .. u0 + width - 1, rows v0 .. v0 + height - 1."""
+
+    u0: int
+    v0: int
+    width: int
+    height: int
+
+    @property
+    def slices(self) -> tuple[slice, slice]:
+        """(rows, columns) of this window in a full image."""
+        return slice(self.v0, self.v0 + self.height), slice(self.u0, self.u0 + self.width)
+
+    @property
+    def pixels(self) -> int:
+        return self.width * self.height
+
+    @property
+    def empty(self) -> bool:
+        return self.width <= 0 or self.height <= 0
+
+    def intrinsics(self, k: Intrinsics) -> Intrinsics:
+        """The intrinsics of this window of an image of intrinsics `k`: the same camera, its
+        principal point moved by the window's offset (an off-axis view)."""
+        return dataclasses.replace(k, width=self.width, height=self.height,
+                                   cx=k.cx - self.u0, cy=k.cy - self.v0)
+
+    def grow(self, left: int, top: int, right: int, bottom: int) -> Window:
+        """This window with that many pixels more on each side (fewer, where negative)."""
+        return Window(self.u0 - left, self.v0 - top, self.width + left + right,
+                      self.height + top + bottom)
+
+    def clip(self, other: Window) -> Window:
+        """The part of this window inside `other` (empty: width or height 0)."""
+        u0, v0 = max(self.u0, other.u0), max(self.v0, other.v0)
+        u1 = min(self.u0 + self.width, other.u0 + other.width)
+        v1 = min(self.v0 + self.height, other.v0 + other.height)
+        return Window(u0, v0, max(u1 - u0, 0), max(v1 - v0, 0))
+
+    def union(self, other: Window) -> Window:
+        """The smallest window holding both."""
+        u0, v0 = min(self.u0, other.u0), min(self.v0, other.v0)
+        u1 = max(self.u0 + self.width, other.u0 + other.width)
+        v1 = max(self.v0 + self.height, other.v0 + other.height)
+        return Window(u0, v0, u1 - u0, v1 - v0)
+
+    def within(self, other: Window) -> Window:
+        """This window's coordinates relative to `other`'s corner."""
+        return Window(self.u0 - other.u0, self.v0 - other.v0, self.width, self.height)
+
+    @classmethod
+    def image(cls, k: Intrinsics) -> Window:
+        """The whole image of intrinsics `k`."""
+        return cls(0, 0, k.width, k.height)
+
+
 @dataclass(frozen=True)
 class CameraPose:
     """The camera in the robot frame: `rotation` (3, 3) float64 maps optical-frame vectors to
@@ -71,6 +129,10 @@ class CameraPose:
 class Camera:
     intrinsics: Intrinsics
     pose: CameraPose
+
+    def window(self, window: Window) -> Camera:
+        """The same camera seeing only `window` of its image (see `Window.intrinsics`)."""
+        return Camera(window.intrinsics(self.intrinsics), self.pose)
 
 
 def camera_from_config(cfg: CameraConfig) -> Camera:

@@ -46,7 +46,7 @@ def gaussian(rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
     return _normal_quantiles()[rng.integers(0, GAUSSIAN_LEVELS, size=shape, dtype=np.uint16)]
 
 
-@functools.cache
+@functools.lru_cache(maxsize=16)  # bounded: every window of every frame has intrinsics of its own
 def _pixel_offsets(k: Intrinsics) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     u = (np.arange(k.width, dtype=np.float32) - np.float32(k.cx))[None, :]
     v = (np.arange(k.height, dtype=np.float32) - np.float32(k.cy))[:, None]
