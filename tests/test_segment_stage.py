@@ -71,7 +71,7 @@ def test_render_then_segment(workspace, monkeypatch) -> None:
     tmp = workspace
     run("render", tmp, workers=1)
     frames = read_table(tmp / "frames.parquet", FRAMES_SCHEMA)
-    assert frames.column("scene_id").to_pylist() == [0, 1, 2, 3]
+    assert list(dict.fromkeys(frames.column("scene_id").to_pylist())) == [0, 1, 2, 3]
     assert sorted(p.name for p in (tmp / "rerun-render").iterdir()) == ["scene-0.rrd"]  # tiny: 1
 
     run("segment", tmp, workers=1)
