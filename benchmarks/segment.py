@@ -1,32 +1,39 @@
-"""Benchmark of the segment stage: milliseconds per frame, colour segmentation and clouds.
+"""Benchmark of the segment stage: core-seconds per frame, colour segmentation and clouds.
 
     .venv/bin/python benchmarks/segment.py --frames data/render/<a>/frames.parquet
         --trials data/simulate/<a>/trials.parquet [--params params.yaml] [--count 10]
 
-Segments the first frames of a rendered action in one process and prints the time per
-frame of decoding, colour segmentation, and the whole per-scene work (with the rim filter
-and back-projection).
+Segments the first `--count` frames of a rendered action in one process and prints the
+process time per frame of reading and decoding them, the colour segmentation, and the whole
+per-scene work (with the rim filter and back-projection), in core-seconds and in reference
+units (`benchmarks/reference.py`, timed in the same run).
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-from meansend.artifacts import iter_batches, read_metadata, read_table
+from meansend.artifacts import read_metadata, read_table
 from meansend.config import load_params
-from meansend.render import FRAMES_SCHEMA, camera_from_metadata, decode_frame
+from meansend.render import camera_from_metadata, codec_from_metadata, iter_frames
 from meansend.segmentation import (
     SegmentJob,
     known_colours,
-    scene_inputs,
+    scene_input,
     segment_colours,
     segment_scene,
     trial_inputs,
 )
 from meansend.simulate import TRIALS_SCHEMA
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from reference import reference_unit_seconds  # noqa: E402
 
 
 def main() -> None:
@@ -38,25 +45,40 @@ def main() -> None:
     args = parser.parse_args()
     cfg = load_params(args.params)
     trials = trial_inputs(read_table(args.trials, TRIALS_SCHEMA), args.trials)
-    job = SegmentJob(camera_from_metadata(read_metadata(args.frames), args.frames), cfg.segment,
-                     known_colours())
-    batch = next(iter_batches(args.frames, FRAMES_SCHEMA, batch_size=args.count))
-    items = scene_inputs(batch, trials, args.frames)
-    times = {"decode": [], "colour segmentation": [], "scene total": []}
+    metadata = read_metadata(args.frames)
+    job = SegmentJob(camera_from_metadata(metadata, args.frames), cfg.segment, known_colours(),
+                     codec_from_metadata(metadata, args.frames))
+    unit = reference_unit_seconds()
+    def read(count: int) -> list:
+        return list(itertools.islice(iter_frames(args.frames, job.camera.intrinsics, job.codec),
+                                     count))
+
+    read(1)  # pyarrow's first read pays for its own start
+    t0 = time.process_time()
+    frames = read(args.count)
+    decode = (time.process_time() - t0) / len(frames)
+    items = [scene_input(frame, trials, args.frames) for frame in frames]
+    times: dict[str, list[float]] = {"colour segmentation": [], "scene total": []}
     for item in items:
-        t0 = time.perf_counter()
-        frame = decode_frame(item.row, job.camera.intrinsics)
-        t1 = time.perf_counter()
-        segment_colours(frame.colour, item.targets, job.known, job.cfg)
-        t2 = time.perf_counter()
+        t0 = time.process_time()
+        for window in item.frame.windows:
+            segment_colours(window.colour, item.targets, job.known, job.cfg)
+        t1 = time.process_time()
         segment_scene(job, item)
-        t3 = time.perf_counter()
-        for key, dt in zip(times, (t1 - t0, t2 - t1, t3 - t2), strict=True):
-            times[key].append(1000.0 * dt)
+        t2 = time.process_time()
+        times["colour segmentation"].append(t1 - t0)
+        times["scene total"].append(t2 - t1)
+    unit = min(unit, reference_unit_seconds())
     k = job.camera.intrinsics
-    print(f"segment: {len(items)} frames at {k.width} x {k.height}, one process")
+    kept = np.median([sum(w.window.pixels for w in f.windows) for f in frames]) / (k.width * k.height)
+    print(f"segment: {len(items)} frames at {k.width} x {k.height} ({100 * kept:.1f}% kept, "
+          f"median), one process; reference unit {unit * 1e3:.2f} ms")
+    print(f"  {'read and decode':<20} {decode:.4f} core-s/frame  {decode / unit:6.2f} units (mean)")
     for key, values in times.items():
-        print(f"  {key:<20} {np.median(values):7.1f} ms/frame (median)")
+        median = float(np.median(values))
+        print(f"  {key:<20} {median:.4f} core-s/frame  {median / unit:6.2f} units (median)")
+    total = decode + float(np.median(times["scene total"]))
+    print(f"  {'per frame':<20} {total:.4f} core-s/frame  {total / unit:6.2f} units")
 
 
 if __name__ == "__main__":

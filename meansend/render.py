@@ -94,12 +94,12 @@ FRAMES_OPTIONS = {"compression_level": 3,
                                       "colour.list.element": "BYTE_STREAM_SPLIT"}}
 
 # Scenes per worker task; `imap_chunks` keeps a few chunks per worker in flight.
-SCENES_PER_CHUNK = 8
+SCENES_PER_CHUNK = 16
 WINDOWS_PER_ROW_GROUP = 1024
-# A spawned worker takes about a second to import, connect and build the robot, against a
-# few hundredths of a second a frame (benchmarks/render.py): fewer frames per worker stay in
-# this process.
-SCENES_PER_WORKER = 24
+# A spawned worker takes about a second to import, connect and build the robot, and draws
+# the table and floor once, against about a hundredth of a core-second a frame
+# (benchmarks/render.py): fewer frames per worker stay in this process.
+SCENES_PER_WORKER = 128
 
 STATIC = ("table", "floor")  # the bodies that `static_background` draws once
 _BACKGROUNDS: dict[str, RawView] = {}  # static_background's, by camera and light

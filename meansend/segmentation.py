@@ -35,9 +35,9 @@ from meansend.render import (
 from meansend.sensor.camera import Camera, Window, backproject, project
 from meansend.world import palette
 
-# A frame takes about 15 ms and a spawned worker about 0.7 s to start: fewer frames per
-# worker than this run faster in this process.
-FRAMES_PER_WORKER = 64
+# A frame's windows take a few core-milliseconds and a spawned worker about 0.7 s to start:
+# fewer frames per worker than this run faster in this process.
+FRAMES_PER_WORKER = 256
 
 POINTS_SCHEMA = pa.schema([
     pa.field("scene_id", pa.int64(), nullable=False),
