@@ -20,6 +20,7 @@ from meansend.render import (
     STATIC,
     DepthCodec,
     RenderJob,
+    RobotLinks,
     camera_from_metadata,
     codec_from_metadata,
     decode_windows,
@@ -195,6 +196,12 @@ def test_a_frame_without_objects_in_view_is_one_empty_row() -> None:
 
 RAKE = {**trial(3, "T-rake", (0.7, 0.1, 0.26), "ball", (0.9, -0.1, 0.0)),
         "other_category": "rake", "robot_joints": [0.3, -0.4, -0.6, 0.1, 0.9, -0.2]}
+# the arm reaching over the table, in front of part of the ball: some of its links fall in
+# the window, the others are hidden while it is drawn
+REACHING = [{**trial(5, "plate", (0.8, 0.3, 0.0), "ball", (0.5, 0.05, 0.0)),
+             "robot_joints": [0.0, 1.0, -1.2, 0.0, 1.5, 0.0, 0.04, 0.04]},
+            {**trial(6, "plate", (0.8, 0.3, 0.0), "ball", (0.6, 0.0, 0.0)),
+             "robot_joints": [0.2, 0.8, -0.6, 0.0, 1.0, 0.0, 0.04, 0.04]}]
 
 
 @pytest.mark.parametrize("terms", [(), ("shadow", "grazing")])
@@ -204,13 +211,14 @@ def test_noise_off_a_window_is_the_same_window_of_the_whole_frame(terms) -> None
     render = dataclasses.replace(RenderConfig(), noise=RenderConfig().noise.only(*terms))
     job = dataclasses.replace(JOB, render=render)
     camera = camera_from_config(render.camera)
-    held = [*TRIALS, RAKE, {**TRIALS[1], "scene_id": 4,
-                            "robot_joints": [0.0, 0.9, -0.3, 0.0, 0.6, 0.0, 0.04, 0.04]}]
     flipped = 0
     with Simulator(job.simulate, visual=True) as sim:
-        for row in held:
+        for row in [*TRIALS, RAKE, *REACHING]:
             windows = render_scene(sim, row, camera, job)
             full = render_scene(sim, row, camera, whole(job))
+            if row in REACHING:
+                robot = RobotLinks.of(sim.client, sim.scenery.bodies["robot"], camera)
+                assert all(0 < len(robot.outside(w)) < len(robot.links) for w in windows.drawn)
             assert sum(w.pixels for w in windows.drawn) < 0.5 * camera.intrinsics.width * 480
             depth, colour, mask = full.full(camera.intrinsics)
             assert sum((w.mask > 0).sum() for w in windows.windows) == (mask > 0).sum()
