@@ -21,7 +21,6 @@ import numpy as np
 
 from meansend.artifacts import read_metadata, read_table
 from meansend.config import load_params
-from meansend.render import camera_from_metadata, codec_from_metadata, iter_frames
 from meansend.segmentation import (
     SegmentJob,
     known_colours,
@@ -30,6 +29,7 @@ from meansend.segmentation import (
     segment_scene,
     trial_inputs,
 )
+from meansend.sensor.frames import camera_from_metadata, codec_from_metadata, iter_frames
 from meansend.simulate import TRIALS_SCHEMA
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

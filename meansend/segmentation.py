@@ -23,16 +23,9 @@ from scipy import ndimage
 from meansend.config.segment import SegmentConfig
 from meansend.errors import ArtifactError
 from meansend.parallel import imap_chunks
-from meansend.render import (
-    LABELS,
-    ROLES,
-    SCENES_PER_CHUNK,
-    DepthCodec,
-    Frame,
-    FrameWindow,
-    iter_frames,
-)
+from meansend.render import SCENES_PER_CHUNK
 from meansend.sensor.camera import Camera, Window, backproject, project
+from meansend.sensor.frames import LABELS, ROLES, DepthCodec, Frame, FrameWindow, iter_frames
 from meansend.world import palette
 
 # A frame's windows take a few core-milliseconds and a spawned worker about 0.7 s to start:

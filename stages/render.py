@@ -20,17 +20,16 @@ def main(args: argparse.Namespace) -> None:
     from meansend.config import load_params, section_hash_input
     from meansend.recording import clear_layer, open_recording, recording_path
     from meansend.recording.camera import log_camera, log_images
-    from meansend.render import (
+    from meansend.render import RenderJob, render_frames
+    from meansend.sensor import camera_from_config
+    from meansend.sensor.frames import (
         FRAMES_OPTIONS,
         FRAMES_SCHEMA,
         WINDOWS_PER_ROW_GROUP,
         DepthCodec,
-        RenderJob,
         frames_metadata,
         frames_table,
-        render_frames,
     )
-    from meansend.sensor import camera_from_config
     from meansend.simulate import TRIALS_SCHEMA
     from meansend.world.simulator import SIMULATOR_KEYS
 
@@ -56,8 +55,8 @@ def main(args: argparse.Namespace) -> None:
                     path = recording_path(args.rerun, frame.scene_id)
                     with open_recording(args.action, frame.scene_id, path) as rec:
                         log_camera(rec, camera)
-                        depth, colour, mask = frame.full(k)
-                        log_images(rec, colour, depth, mask)
+                        image = frame.whole(k)
+                        log_images(rec, image.colour, image.depth, image.mask)
     log.info("%s: read %d trials, wrote %d frames (%d x %d; drew %.1f%% of the image, kept "
              "%.1f%%, medians) to %s", args.action, len(trials), len(kept), k.width, k.height,
              100 * float(np.median(drawn)) if drawn else 0.0,

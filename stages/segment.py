@@ -17,7 +17,6 @@ def main(args: argparse.Namespace) -> None:
     from meansend.config import load_params, section_hash_input
     from meansend.recording import clear_layer, open_recording, recording_path
     from meansend.recording.camera import log_colour_segmentation, log_points
-    from meansend.render import camera_from_metadata, codec_from_metadata
     from meansend.segmentation import (
         POINTS_OPTIONS,
         SegmentJob,
@@ -29,6 +28,7 @@ def main(args: argparse.Namespace) -> None:
         segment_report,
         trial_inputs,
     )
+    from meansend.sensor.frames import camera_from_metadata, codec_from_metadata
     from meansend.simulate import TRIALS_SCHEMA
 
     cfg = load_params(args.params)

@@ -15,19 +15,9 @@ from meansend.config.render import CameraConfig, RenderConfig
 from meansend.config.simulate import SimulateConfig
 from meansend.errors import ArtifactError
 from meansend.render import (
-    FRAMES_OPTIONS,
-    FRAMES_SCHEMA,
     STATIC,
-    DepthCodec,
     RenderJob,
     RobotLinks,
-    camera_from_metadata,
-    codec_from_metadata,
-    decode_windows,
-    frames_metadata,
-    frames_table,
-    group_frames,
-    iter_frames,
     render_chunk,
     render_frames,
     render_scene,
@@ -35,6 +25,18 @@ from meansend.render import (
 )
 from meansend.sensor import camera_from_config, capture
 from meansend.sensor.camera import Window
+from meansend.sensor.frames import (
+    FRAMES_OPTIONS,
+    FRAMES_SCHEMA,
+    DepthCodec,
+    camera_from_metadata,
+    codec_from_metadata,
+    decode_windows,
+    frames_metadata,
+    frames_table,
+    group_frames,
+    iter_frames,
+)
 from meansend.world import palette
 from meansend.world.simulator import Simulator
 
@@ -84,7 +86,8 @@ def test_frames_hold_windows_of_depth_colour_and_the_true_mask(frames) -> None:
         # the windows never overlap, and hold both objects
         if len(frame.windows) == 2:
             assert frame.windows[0].window.clip(frame.windows[1].window).empty
-        _, colour, mask = frame.full(camera_from_config(SMALL).intrinsics)
+        pasted = frame.whole(camera_from_config(SMALL).intrinsics)
+        colour, mask = pasted.colour, pasted.mask
         assert set(np.unique(mask)) == {0, 1, 2}
         # the objects are green and red: the ground truth and the colours agree
         green = colour[mask == 1].astype(int)
@@ -220,7 +223,8 @@ def test_noise_off_a_window_is_the_same_window_of_the_whole_frame(terms) -> None
                 robot = RobotLinks.of(sim.client, sim.scenery.bodies["robot"], camera)
                 assert all(0 < len(robot.outside(w)) < len(robot.links) for w in windows.drawn)
             assert sum(w.pixels for w in windows.drawn) < 0.5 * camera.intrinsics.width * 480
-            depth, colour, mask = full.full(camera.intrinsics)
+            image = full.whole(camera.intrinsics)
+            depth, colour, mask = image.depth, image.colour, image.mask
             assert sum((w.mask > 0).sum() for w in windows.windows) == (mask > 0).sum()
             for w in windows.windows:
                 d = depth[w.window.slices]
@@ -249,12 +253,11 @@ def test_static_background_composite_is_the_one_pass_render() -> None:
             # what the second pass drew: the robot and the objects, not the table or the floor
             drawn = capture(two_pass.client, camera, job.render.light).body
             assert not np.isin(drawn, [two_pass.scenery.bodies[name] for name in STATIC]).any()
-            f_depth, f_colour, f_mask = frame.full(camera.intrinsics)
-            t_depth, t_colour, t_mask = truth.full(camera.intrinsics)
-            assert {1, 2} <= set(np.unique(f_mask))
-            differing.append(int((f_colour != t_colour).any(axis=-1).sum()))
-            assert (f_mask != t_mask).sum() <= 2
-            np.testing.assert_array_equal(np.isnan(f_depth), np.isnan(t_depth))
+            f, t = frame.whole(camera.intrinsics), truth.whole(camera.intrinsics)
+            assert {1, 2} <= set(np.unique(f.mask))
+            differing.append(int((f.colour != t.colour).any(axis=-1).sum()))
+            assert (f.mask != t.mask).sum() <= 2
+            np.testing.assert_array_equal(np.isnan(f.depth), np.isnan(t.depth))
     # where an object stands on the table the two depths agree to float rounding: a pixel or
     # two may go either way, nothing more
     assert max(differing) <= 2, differing

@@ -15,9 +15,10 @@ from scipy.spatial import cKDTree
 from meansend.config.render import RenderConfig
 from meansend.config.segment import SegmentConfig
 from meansend.config.simulate import SimulateConfig
-from meansend.render import ROLES, RenderJob, render_scene, static_background
+from meansend.render import RenderJob, render_scene, static_background
 from meansend.segmentation import frame_clouds, known_colours
 from meansend.sensor import camera_from_config
+from meansend.sensor.frames import ROLES
 from meansend.world import palette
 from meansend.world.simulator import Simulator
 

@@ -14,8 +14,8 @@ from stage_scripts import load_stage
 
 from meansend.artifacts import read_table
 from meansend.config.compose import compose_params
-from meansend.render import FRAMES_SCHEMA
 from meansend.segmentation import DROPPED_SCHEMA, OUT_OF_VIEW, POINTS_SCHEMA, TOO_FEW_POINTS
+from meansend.sensor.frames import FRAMES_SCHEMA
 from meansend.simulate import TRIALS_SCHEMA
 from meansend.stage import run_stage
 from meansend.world import palette

@@ -13,8 +13,8 @@ import numpy as np
 import rerun as rr
 
 from meansend.recording import ROLE_COLOURS
-from meansend.render import LABELS
 from meansend.sensor.camera import Camera
+from meansend.sensor.frames import LABELS
 
 
 def log_camera(rec: rr.RecordingStream, camera: Camera) -> None:
