@@ -267,3 +267,16 @@ def test_static_background_is_off_with_shadows() -> None:
     light = dataclasses.replace(RenderConfig().light, shadow=True)
     job = dataclasses.replace(JOB, render=dataclasses.replace(JOB.render, light=light))
     assert static_background(job, camera_from_config(SMALL)) is None
+
+
+def test_bad_window_and_depth_storage_params_name_their_key() -> None:
+    from meansend.config.render import DepthStorageConfig, QuantisationConfig, WindowConfig
+    from meansend.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="margin_px"):
+        WindowConfig(margin_px=0)
+    with pytest.raises(ConfigError, match="step_m"):
+        RenderConfig(depth_storage=DepthStorageConfig(step_m=1e-5))
+    with pytest.raises(ConfigError, match="subpixel"):
+        RenderConfig(noise=dataclasses.replace(RenderConfig().noise,
+                                               quantisation=QuantisationConfig(subpixel=1e-4)))

@@ -208,3 +208,7 @@ class RenderConfig:
     def __post_init__(self) -> None:
         require(self.camera.far / self.depth_storage.step_m < 65535, "depth_storage.step_m",
                 f"too small for camera.far={self.camera.far} in uint16 steps")
+        q = self.noise.quantisation
+        # frames.parquet stores quantised depth as its disparity level, a uint16
+        require(self.camera.focal_px * q.baseline / (self.camera.near * q.subpixel) < 65535,
+                "noise.quantisation.subpixel", "too small: disparity levels past uint16")
