@@ -99,19 +99,27 @@ def _write_error(path: Path, exc: OSError) -> ArtifactError:
     return ArtifactError(f"{path}: cannot write ({reason})")
 
 
+def schema_version(schema: pa.Schema) -> str:
+    """The version a schema declares in its own metadata (`VERSION_KEY`), else SCHEMA_VERSION."""
+    return (schema.metadata or {}).get(VERSION_KEY.encode(), SCHEMA_VERSION.encode()).decode()
+
+
 def _with_metadata(schema: pa.Schema, params: Mapping[str, Any],
                    metadata: Mapping[str, str] | None) -> pa.Schema:
-    meta = {VERSION_KEY: SCHEMA_VERSION, PARAMS_KEY: params_hash(params), **(metadata or {})}
+    meta = {VERSION_KEY: schema_version(schema), PARAMS_KEY: params_hash(params),
+            **(metadata or {})}
     return schema.with_metadata({k: str(v) for k, v in sorted(meta.items())})
 
 
 def write_table(path: str | Path, table: pa.Table, *, params: Mapping[str, Any],
-                metadata: Mapping[str, str] | None = None) -> None:
-    """Write `table` (already in its explicit schema) atomically as zstd Parquet."""
+                metadata: Mapping[str, str] | None = None,
+                options: Mapping[str, Any] | None = None) -> None:
+    """Write `table` (already in its explicit schema) atomically as zstd Parquet; `options`:
+    more keyword arguments of pyarrow's Parquet writer (encodings, compression level)."""
     table = table.replace_schema_metadata(None)
     table = table.cast(_with_metadata(table.schema, params, metadata))
     with atomic_path(path) as tmp:
-        pq.write_table(table, tmp, compression="zstd", write_statistics=False)
+        pq.write_table(table, tmp, compression="zstd", write_statistics=False, **(options or {}))
 
 
 class TableWriter:
@@ -119,16 +127,19 @@ class TableWriter:
 
     Rows are buffered across `write` calls, so the file's bytes depend only on the rows and
     `rows_per_group`, not on how the caller batched them (chunks of a worker pool). Use as a
-    context manager; the last, shorter row group is written when the block ends.
+    context manager; the last, shorter row group is written when the block ends. `options`:
+    more keyword arguments of pyarrow's ParquetWriter (encodings, compression level).
     """
 
     def __init__(self, path: str | Path, schema: pa.Schema, *, params: Mapping[str, Any],
-                 metadata: Mapping[str, str] | None = None, rows_per_group: int = 32) -> None:
+                 metadata: Mapping[str, str] | None = None, rows_per_group: int = 32,
+                 options: Mapping[str, Any] | None = None) -> None:
         if rows_per_group < 1:
             raise ValueError(f"rows_per_group must be >= 1, got {rows_per_group}")
         self._path = Path(path)
         self._schema = _with_metadata(schema, params, metadata)
         self._rows_per_group = rows_per_group
+        self._options = dict(options or {})
         self._pending: list[pa.Table] = []
         self._pending_rows = 0
         self._context = atomic_path(self._path)
@@ -137,7 +148,7 @@ class TableWriter:
     def __enter__(self) -> TableWriter:
         tmp = self._context.__enter__()
         self._writer = pq.ParquetWriter(tmp, self._schema, compression="zstd",
-                                        write_statistics=False)
+                                        write_statistics=False, **self._options)
         return self
 
     def write(self, table: pa.Table) -> None:
@@ -199,14 +210,15 @@ def check_schema(path: str | Path, actual: pa.Schema, expected: pa.Schema) -> No
 
 
 def check_stamp(path: str | Path, metadata: Mapping[str, str],
-                params: Mapping[str, Any] | None = None) -> None:
-    """The schema version this code writes, and, where the reader knows the params that made
-    the file, their hash; a foreign or stale artifact is an ArtifactError naming the file."""
-    version = metadata.get(VERSION_KEY)
-    if version is None:
+                params: Mapping[str, Any] | None = None, version: str = SCHEMA_VERSION) -> None:
+    """The schema `version` this code writes for the file, and, where the reader knows the
+    params that made it, their hash; a foreign or stale artifact is an ArtifactError naming
+    the file."""
+    found = metadata.get(VERSION_KEY)
+    if found is None:
         raise ArtifactError(f"{path}: not a meansend artifact (no {VERSION_KEY} in its metadata)")
-    if version != SCHEMA_VERSION:
-        raise ArtifactError(f"{path}: schema version {version}, this code reads {SCHEMA_VERSION} "
+    if found != version:
+        raise ArtifactError(f"{path}: schema version {found}, this code reads {version} "
                             "(a stale artifact: run the stage that makes it again)")
     if params is not None:
         expected, found = params_hash(params), metadata.get(PARAMS_KEY)
@@ -219,7 +231,8 @@ def _checked(path: str | Path, schema: pa.Schema,
              params: Mapping[str, Any] | None) -> pq.ParquetFile:
     file = _open(path)
     meta = file.schema_arrow.metadata or {}
-    check_stamp(path, {k.decode(): v.decode() for k, v in meta.items()}, params)
+    check_stamp(path, {k.decode(): v.decode() for k, v in meta.items()}, params,
+                schema_version(schema))
     check_schema(path, file.schema_arrow, schema)
     return file
 
@@ -227,7 +240,7 @@ def _checked(path: str | Path, schema: pa.Schema,
 def read_table(path: str | Path, schema: pa.Schema, columns: list[str] | None = None, *,
                params: Mapping[str, Any] | None = None) -> pa.Table:
     """Read a Parquet artifact, checked against `schema` and its stamp (`check_stamp`: the
-    schema version, and the hash of `params` if given); only `columns` if given."""
+    version `schema` declares, and the hash of `params` if given); only `columns` if given."""
     file = _checked(path, schema, params)
     try:
         return file.read(columns=columns)

@@ -17,7 +17,7 @@ def main(args: argparse.Namespace) -> None:
     from meansend.artifacts import read_table, write_table
     from meansend.config import load_params, stamp_params
     from meansend.features import pca_state
-    from meansend.features.table import TRIALS_COLUMNS, featurize
+    from meansend.features.table import FEATURES_OPTIONS, TRIALS_COLUMNS, featurize
     from meansend.recording import clear_layer, open_recording, recording_path
     from meansend.recording.pca import log_pca_box
     from meansend.segmentation import POINTS_SCHEMA
@@ -36,7 +36,7 @@ def main(args: argparse.Namespace) -> None:
     if dropped:
         metadata["meansend.dropped"] = json.dumps({str(k): v for k, v in dropped.items()})
     write_table(args.out, table, params=stamp_params(cfg, "featurize", args.action),
-                metadata=metadata)
+                metadata=metadata, options=FEATURES_OPTIONS)
     rerun_dir = clear_layer(args.rerun)
     samples = [s for s in scenes if s.scene_id < cfg.rerun.samples]
     for scene in samples:

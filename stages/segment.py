@@ -17,8 +17,8 @@ def main(args: argparse.Namespace) -> None:
     from meansend.config import load_params, stamp_params
     from meansend.recording import clear_layer, open_recording, recording_path
     from meansend.recording.camera import log_colour_segmentation, log_points
-    from meansend.render import camera_from_metadata
     from meansend.segmentation import (
+        POINTS_OPTIONS,
         SegmentJob,
         dropped_table,
         known_colours,
@@ -28,6 +28,7 @@ def main(args: argparse.Namespace) -> None:
         segment_report,
         trial_inputs,
     )
+    from meansend.sensor.frames import camera_from_metadata, codec_from_metadata
     from meansend.simulate import TRIALS_SCHEMA
 
     cfg = load_params(args.params)
@@ -35,8 +36,9 @@ def main(args: argparse.Namespace) -> None:
     trials = trial_inputs(read_table(args.trials, TRIALS_SCHEMA,
                                      params=stamp_params(cfg, "simulate", args.action)),
                           args.trials)
-    job = SegmentJob(camera_from_metadata(read_metadata(args.frames), args.frames), cfg.segment,
-                     known_colours())
+    metadata = read_metadata(args.frames)
+    job = SegmentJob(camera_from_metadata(metadata, args.frames), cfg.segment, known_colours(),
+                     codec_from_metadata(metadata, args.frames))
     clear_layer(args.rerun)
     scenes = []
     for batch in segment_frames(args.frames, trials, job, workers=args.workers,
@@ -50,7 +52,7 @@ def main(args: argparse.Namespace) -> None:
                     for cloud in clouds:
                         log_points(rec, cloud.role, cloud.points)
     params = stamp_params(cfg, "segment", args.action)
-    write_table(args.out, points_table(scenes), params=params)
+    write_table(args.out, points_table(scenes), params=params, options=POINTS_OPTIONS)
     dropped = dropped_table(scenes)
     write_table(args.dropped, dropped, params=params)
     report = segment_report(scenes)

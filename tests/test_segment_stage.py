@@ -13,8 +13,8 @@ from stage_scripts import load_stage, stamp
 
 from meansend.artifacts import read_table, write_table
 from meansend.config.compose import compose_params
-from meansend.render import FRAMES_SCHEMA
 from meansend.segmentation import DROPPED_SCHEMA, OUT_OF_VIEW, POINTS_SCHEMA, TOO_FEW_POINTS
+from meansend.sensor.frames import FRAMES_SCHEMA
 from meansend.simulate import TRIALS_SCHEMA
 from meansend.stage import run_stage
 from meansend.world import palette
@@ -71,7 +71,7 @@ def test_render_then_segment(workspace, monkeypatch) -> None:
     tmp = workspace
     run("render", tmp, workers=1)
     frames = read_table(tmp / "frames.parquet", FRAMES_SCHEMA)
-    assert frames.column("scene_id").to_pylist() == [0, 1, 2, 3]
+    assert list(dict.fromkeys(frames.column("scene_id").to_pylist())) == [0, 1, 2, 3]
     assert sorted(p.name for p in (tmp / "rerun-render").iterdir()) == ["scene-0.rrd"]  # tiny: 1
 
     run("segment", tmp, workers=1)
