@@ -268,6 +268,9 @@ train:
   estimator:
     _target_: sklearn.ensemble.RandomForestClassifier
     n_estimators: 50
+  calibration: sigmoid
+  calibration_folds: 5
+  calibration_fraction: 0.25
 evaluate:
   ci: 0.95
 correlate:

@@ -1,4 +1,5 @@
-"""The `meansend` command: compose params, check them, open recordings in the Rerun viewer."""
+"""The `meansend` command: compose params, check them, open recordings in the Rerun viewer,
+predict on a novel scene, export a pipeline scene as files."""
 
 from __future__ import annotations
 
@@ -34,6 +35,101 @@ def _view(args: argparse.Namespace) -> None:
                 dry_run=args.print_command, save=args.save)
 
 
+def _scene_clouds(args: argparse.Namespace, cfg) -> tuple[dict, object]:
+    """role -> (N, 3) metres, robot frame, checked; and the capture when there was one."""
+    import numpy as np
+
+    from meansend.capture import (
+        capture_clouds,
+        parse_colour,
+        read_camera,
+        read_colour,
+        read_colours,
+        read_depth,
+    )
+    from meansend.clouds import check_cloud, read_cloud, to_robot_frame
+    from meansend.render import ROLES
+
+    radius = cfg.simulate.workspace_radius
+    if args.depth or args.colour:
+        for flag in ("depth", "colour", "camera"):
+            if not getattr(args, flag):
+                raise MeansendError(f"--{flag}: an RGB-D capture needs --depth, --colour and "
+                                    "--camera")
+        if args.toy or args.other:
+            raise MeansendError("--toy/--other: give either two clouds or an RGB-D capture")
+        camera = read_camera(args.camera)
+        colours = read_colours(args.camera)
+        for role in ROLES:
+            given = getattr(args, f"{role}_colour")
+            if given:
+                colours[role] = parse_colour(given, f"--{role}-colour")
+            if role not in colours:
+                raise MeansendError(f"--{role}-colour: the {role}'s colour is neither given nor "
+                                    f"in {args.camera}")
+        depth = read_depth(args.depth, camera.intrinsics)
+        capture = capture_clouds(depth, read_colour(args.colour, camera.intrinsics), camera,
+                                 colours, cfg.segment, source=str(args.depth))
+        clouds = {role: check_cloud(points.astype(np.float64), f"{args.depth} ({role})", radius)
+                  for role, points in capture.clouds.items()}
+        return clouds, capture
+    for role in ROLES:
+        if not getattr(args, role):
+            raise MeansendError(f"--{role}: give the {role}'s point cloud (or an RGB-D capture: "
+                                "--depth, --colour, --camera)")
+    pose = None
+    if args.pose:
+        from meansend.capture import read_camera_yaml, read_pose
+
+        pose = read_pose(read_camera_yaml(args.pose), str(args.pose))
+    clouds = {}
+    for role in ROLES:
+        points = read_cloud(getattr(args, role))
+        if pose is not None:
+            points = to_robot_frame(points, pose)
+        clouds[role] = check_cloud(points, str(getattr(args, role)), radius)
+    return clouds, None
+
+
+def _predict(args: argparse.Namespace) -> None:
+    import json
+
+    from meansend.config import load_params
+    from meansend.predict import check_actions, predict_scene
+
+    cfg = load_params(args.params)
+    actions = check_actions(args.action, list(cfg.actions))
+    clouds, capture = _scene_clouds(args, cfg)
+    models = args.models or cfg.paths.models
+    predictions = predict_scene(clouds["other"], clouds["toy"], models=models, actions=actions,
+                                space=args.space)
+    if args.rerun:
+        from meansend.recording.novel import log_novel_scene
+
+        log_novel_scene(args.rerun, clouds, predictions, capture)
+    if args.json:
+        print(json.dumps({a: {"space": p.space, "probability": p.probability}
+                          for a, p in predictions.items()}, indent=2))
+        return
+    print(f"{'action':<12} {'space':<8} P(success)")
+    for action, p in predictions.items():
+        print(f"{action:<12} {p.space:<8} {p.probability:.3f}{'' if p.default else ' (forced)'}")
+
+
+def _export(args: argparse.Namespace) -> None:
+    from meansend.config import load_params
+    from meansend.export import export_scene
+
+    cfg = load_params(args.params)
+    cfg.action(args.action)
+    paths = cfg.paths
+    written = export_scene(
+        args.scene, args.out, trials=f"{paths.simulate}/{args.action}/trials.parquet",
+        frames=f"{paths.render}/{args.action}/frames.parquet",
+        points=f"{paths.segment}/{args.action}/points.parquet")
+    print(f"wrote {len(written)} files to {args.out}: " + ", ".join(p.name for p in written))
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="meansend",
@@ -59,6 +155,37 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("--save", metavar="FILE.rrd", default=None,
                       help="merge every layer (and the layout) into one .rrd instead of opening it")
     view.set_defaults(func=_view)
+
+    predict = sub.add_parser(
+        "predict", help="P(success) of each action in a novel scene (two clouds or an RGB-D capture)")
+    clouds = predict.add_argument_group("two point clouds (PLY, PCD or .npy; metres)")
+    clouds.add_argument("--toy", metavar="FILE", help="object B, the toy")
+    clouds.add_argument("--other", metavar="FILE", help="object A (the base, obstacle or rake)")
+    clouds.add_argument("--pose", metavar="CAMERA.yaml",
+                        help="the clouds are in this camera's optical frame (default: robot frame)")
+    capture = predict.add_argument_group("or an RGB-D capture")
+    capture.add_argument("--depth", metavar="FILE", help="16-bit PNG in mm, or .npy in metres")
+    capture.add_argument("--colour", metavar="FILE.png", help="the colour image (RGB)")
+    capture.add_argument("--camera", metavar="CAMERA.yaml", help="intrinsics, pose (and colours)")
+    capture.add_argument("--toy-colour", metavar="R,G,B", help="the toy's colour (0..255 each)")
+    capture.add_argument("--other-colour", metavar="R,G,B", help="object A's colour")
+    predict.add_argument("--action", action="append", metavar="A",
+                         help="only this action (repeatable; default: all)")
+    predict.add_argument("--space", help="force this state space (default: each action's best)")
+    predict.add_argument("--models", default=None, help="the models folder (default: paths.models)")
+    predict.add_argument("--params", default="params.yaml",
+                         help="the params file (paths, segment, workspace)")
+    predict.add_argument("--json", action="store_true",
+                         help='print {action: {"space": s, "probability": p}}')
+    predict.add_argument("--rerun", metavar="OUT.rrd", help="also save the clouds and predictions")
+    predict.set_defaults(func=_predict)
+
+    export = sub.add_parser("export", help="write a pipeline scene as PLY, PCD and an RGB-D capture")
+    export.add_argument("action", help="the action's name, e.g. lift")
+    export.add_argument("--scene", type=int, required=True, help="the scene id")
+    export.add_argument("--out", required=True, help="the folder to write")
+    export.add_argument("--params", default="params.yaml", help="the params file (for paths)")
+    export.set_defaults(func=_export)
     return parser
 
 

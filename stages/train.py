@@ -13,11 +13,17 @@ log = logging.getLogger("train")
 def main(args: argparse.Namespace) -> None:
     # Imported here, not at the top: the pool's spawned workers re-import this script,
     # and should not each pay for rerun and the rest (see meansend.parallel).
-    from meansend.artifacts import read_table, write_table, write_text
+    from meansend.artifacts import params_hash, read_table, write_json, write_table, write_text
     from meansend.config import load_params, section_hash_input
     from meansend.learning.balance import SPLIT_SCHEMA
     from meansend.learning.curves import CurveData, curve_csv, learning_curves, plan_fits
-    from meansend.learning.models import fit_final, predictions_table, save_models
+    from meansend.learning.models import (
+        default_space,
+        fit_final,
+        held_out_scores,
+        predictions_table,
+        save_models,
+    )
     from meansend.learning.spaces import read_features
     from meansend.recording.predictions import log_sample_predictions
 
@@ -39,10 +45,17 @@ def main(args: argparse.Namespace) -> None:
     curve = learning_curves(data, fits, train.estimator, workers=args.workers)
     write_text(args.curve, curve_csv(curve))
 
-    models = fit_final(features, pool, train.spaces, train.estimator, action=args.action,
-                       seed=cfg.seed)
-    save_models(args.models, models, train.spaces, train.estimator, len(pool), features)
+    final = fit_final(features, pool, train, action=args.action, seed=cfg.seed)
+    models = {space: m.model for space, m in final.items()}
+    scores = held_out_scores(final, features, test)
     params = section_hash_input(cfg, "seed", "train")
+    featurize = section_hash_input(cfg, "featurize")
+    card = save_models(args.models, final, action=args.action, spaces=train.spaces, train=train,
+                       features=features, n_train=len(pool), featurize=featurize["featurize"],
+                       params=params_hash({**params, **featurize}),
+                       default=default_space(curve, train.spaces, list(final)), scores=scores)
+    write_json(args.calibration, {"action": args.action, "method": train.calibration,
+                                  "default_space": card["default_space"], "spaces": scores})
     write_table(args.predictions, predictions_table(features, test, models, train.spaces),
                 params=params, metadata={"meansend.action": args.action})
     logged = log_sample_predictions(args.rerun, args.action, features, models, split,
@@ -59,6 +72,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--split", required=True, help="data/balance/<a>/split.parquet")
     p.add_argument("--curve", required=True, help="reports/train/<a>/curve.csv")
     p.add_argument("--models", required=True, help="models/<a> (a folder)")
+    p.add_argument("--calibration", required=True, help="reports/train/<a>/calibration.json")
     p.add_argument("--predictions", required=True, help="data/train/<a>/predictions.parquet")
     p.add_argument("--rerun", required=True, help="reports/rerun/train/<a> (a folder)")
     return p

@@ -115,6 +115,7 @@ def run_train(tmp_path: Path, params: Path, split: Balanced, features_path: Path
     split_path = tmp_path / "split.parquet"
     write_table(split_path, split.table(), params={})
     out = {"curve": tmp_path / "curve.csv", "models": tmp_path / "models",
+           "calibration": tmp_path / "calibration.json",
            "predictions": tmp_path / "predictions.parquet", "rerun": tmp_path / "rerun"}
     stage = load_stage("train")
     stage.run_stage(stage.main, stage.parser(), [
@@ -134,10 +135,17 @@ def test_train_stage_writes_curves_models_predictions_and_recordings(tmp_path, t
     out = run_train(tmp_path, tiny_params, split, features_path)
     header, *lines = out["curve"].read_text().splitlines()
     assert tuple(header.split(",")) == CURVE_COLUMNS and lines
-    manifest = json.loads((out["models"] / "manifest.json").read_text())
+    card = json.loads((out["models"] / "card.json").read_text())
+    manifest = card["spaces"]
     assert set(manifest) == set(SPACES)
     assert all(m["fitted"] and (out["models"] / m["file"]).is_file() for m in manifest.values())
     assert manifest["3d"]["n_features"] == 1018
+    assert manifest["3d"]["order"] == ["pca[0:18]", "hist3d[0:1000]"]
+    assert card["default_space"] in SPACES
+    calibration = json.loads(out["calibration"].read_text())
+    assert set(calibration["spaces"]) == set(SPACES)
+    assert all(0 <= v["brier_after"] <= 1 and 0 <= v["ece_after"] <= 1
+               for v in calibration["spaces"].values())
     predictions = read_table(out["predictions"], PREDICTIONS_SCHEMA)
     n_test = int((split.split == "test").sum())
     assert len(predictions) == n_test * len(SPACES)
@@ -163,8 +171,9 @@ def test_train_stage_handles_an_empty_split(tmp_path, tiny_params):
     empty = Balanced(np.zeros(0, np.int64), np.zeros(0, str), {})
     out = run_train(tmp_path, tiny_params, empty, features_path)
     assert out["curve"].read_text().splitlines() == [",".join(CURVE_COLUMNS)]
-    manifest = json.loads((out["models"] / "manifest.json").read_text())
-    assert not any(m["fitted"] for m in manifest.values())
+    card = json.loads((out["models"] / "card.json").read_text())
+    assert not any(m["fitted"] for m in card["spaces"].values())
+    assert card["default_space"] is None
     assert len(read_table(out["predictions"], PREDICTIONS_SCHEMA)) == 0
     assert (out["rerun"] / "scene-0.rrd").is_file()
     assert read_table(tmp_path / "split.parquet", SPLIT_SCHEMA).num_rows == 0

@@ -9,3 +9,11 @@ estimator:       # any scikit-learn classifier with predict_proba; random_state 
   # 50 trees keep 9 actions x 4 spaces x 6 sizes x 5 repeats of fits within the 3-minute
   # budget on two cores (benchmarks/train.py): sklearn's cost here is per tree, not per scene
   n_estimators: 50
+# Calibration of the final models' P(success), always on scenes of the training pool that the
+# calibrated model did not see: sigmoid (Platt scaling), isotonic, or none (the forest's votes).
+# calibration_folds >= 2: out-of-fold votes of that many stratified folds calibrate the forest
+# fitted on the whole pool; 0: the forest is fitted on the pool less a stratified
+# calibration_fraction, which calibrates it.
+calibration: sigmoid
+calibration_folds: 5
+calibration_fraction: 0.25

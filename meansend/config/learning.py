@@ -8,6 +8,7 @@ from typing import Any
 from meansend.config.checks import require
 
 SPACES = ("pca", "1d", "2d", "3d")
+CALIBRATIONS = ("sigmoid", "isotonic", "none")
 
 
 @dataclass
@@ -29,8 +30,17 @@ class TrainConfig:
     repeats: int = 5
     estimator: dict[str, Any] = field(default_factory=lambda: {
         "_target_": "sklearn.ensemble.RandomForestClassifier", "n_estimators": 50})
+    calibration: str = "sigmoid"
+    calibration_folds: int = 5
+    calibration_fraction: float = 0.25
 
     def __post_init__(self) -> None:
+        require(self.calibration in CALIBRATIONS, "calibration",
+                f"unknown method {self.calibration!r} (known: {CALIBRATIONS})")
+        require(self.calibration_folds == 0 or self.calibration_folds >= 2, "calibration_folds",
+                f"must be 0 (one held-out part) or >= 2, got {self.calibration_folds!r}")
+        require(0 < self.calibration_fraction < 1, "calibration_fraction",
+                f"must be in (0, 1), got {self.calibration_fraction!r}")
         require(len(self.spaces) > 0, "spaces", "must name at least one state space")
         require(len(set(self.spaces)) == len(self.spaces), "spaces", "must not repeat a space")
         for i, space in enumerate(self.spaces):

@@ -58,6 +58,11 @@ class FeatureSet:
         """Number of columns of `space`: 18, 318, 243 or 1018 with DESIGN's bins."""
         return sum(self.blocks[c].shape[1] for c in _COLUMNS[space])
 
+    def order(self, space: str) -> list[str]:
+        """The column blocks of `space`'s matrix, in order, as `name[start:stop]` slices of
+        the features table's columns (what a saved model records, to be checked on load)."""
+        return [f"{c}[0:{self.blocks[c].shape[1]}]" for c in _COLUMNS[space]]
+
     def matrix(self, space: str, rows: np.ndarray | None = None) -> np.ndarray:
         """(n, D) float64 state-space matrix of `space` for `rows` (indices; all if None)."""
         blocks = [self.blocks[c] if rows is None else self.blocks[c][rows] for c in _COLUMNS[space]]

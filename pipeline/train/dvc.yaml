@@ -13,6 +13,7 @@ stages:
         --split ${paths.balance}/${key}/split.parquet
         --curve ${paths.reports}/train/${key}/curve.csv
         --models ${paths.models}/${key}
+        --calibration ${paths.reports}/train/${key}/calibration.json
         --predictions ${paths.train}/${key}/predictions.parquet
         --rerun ${paths.rerun}/train/${key}
       deps:
@@ -25,6 +26,7 @@ stages:
       params:
         - seed
         - train
+        - featurize
         - rerun
       outs:
         - ${paths.models}/${key}
@@ -32,4 +34,7 @@ stages:
         - ${paths.rerun}/train/${key}:
             cache: false
         - ${paths.reports}/train/${key}/curve.csv:
+            cache: false
+      metrics:
+        - ${paths.reports}/train/${key}/calibration.json:
             cache: false

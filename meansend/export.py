@@ -1,0 +1,62 @@
+"""A pipeline scene written as a novel one would arrive: its two segmented clouds as PLY, PCD
+and .npy files, and its Kinect frame as an RGB-D capture (`meansend.capture`'s files).
+
+`meansend predict` on these files reproduces the pipeline's probabilities for the scene.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pyarrow.compute as pc
+
+from meansend.artifacts import iter_batches, read_metadata, read_table
+from meansend.capture import write_capture
+from meansend.clouds import write_cloud
+from meansend.errors import ArtifactError
+from meansend.render import FRAMES_SCHEMA, ROLES, camera_from_metadata, decode_frame
+from meansend.segmentation import POINTS_SCHEMA, trial_inputs
+
+CLOUD_FORMATS = ("ply", "pcd", "npy")
+
+
+def scene_points(path: str | Path, scene_id: int) -> dict[str, np.ndarray]:
+    """role -> (N, 3) float32 points of one scene of points.parquet."""
+    table = read_table(path, POINTS_SCHEMA)
+    table = table.filter(pc.equal(table.column("scene_id"), scene_id))
+    roles = np.asarray(table.column("role").to_pylist(), dtype=object)
+    xyz = np.stack([table.column(c).to_numpy() for c in "xyz"], axis=1).astype(np.float32)
+    clouds = {role: xyz[roles == role] for role in ROLES}
+    if not all(len(c) for c in clouds.values()):
+        raise ArtifactError(f"{path}: scene {scene_id} has no points (not simulated, or "
+                            "dropped by segment: see dropped.parquet)")
+    return clouds
+
+
+def export_scene(scene_id: int, out: str | Path, *, trials: str | Path, frames: str | Path,
+                 points: str | Path) -> list[Path]:
+    """Write scene `scene_id`'s clouds (`<role>.<format>`) and RGB-D capture under `out`."""
+    from meansend.simulate import TRIALS_SCHEMA
+
+    out = Path(out)
+    clouds = scene_points(points, scene_id)
+    written = []
+    for role, cloud in clouds.items():
+        for suffix in CLOUD_FORMATS:
+            write_cloud(out / f"{role}.{suffix}", cloud)
+            written.append(out / f"{role}.{suffix}")
+    trial = trial_inputs(read_table(trials, TRIALS_SCHEMA), str(trials)).get(scene_id)
+    if trial is None:
+        raise ArtifactError(f"{trials}: no scene {scene_id}")
+    camera = camera_from_metadata(read_metadata(frames), str(frames))
+    for batch in iter_batches(frames, FRAMES_SCHEMA, batch_size=8):
+        index = np.flatnonzero(batch.column("scene_id").to_numpy() == scene_id)
+        if len(index):
+            row = batch.slice(int(index[0]), 1).to_pylist()[0]
+            frame = decode_frame(row, camera.intrinsics, str(frames))
+            colours = {role: trial[f"{role}_color"] for role in ROLES}
+            written.extend(write_capture(out, frame.depth, frame.colour, camera,
+                                         colours).values())
+            return written
+    raise ArtifactError(f"{frames}: no frame of scene {scene_id}")

@@ -1,0 +1,66 @@
+"""Calibration of the final models on held-out training scenes; Brier score and ECE.
+
+A forest's vote fractions rank scenes well but are not probabilities (they shrink towards
+0.5 and move in steps of 1/trees). A one-dimensional map from votes to probabilities
+(Platt's sigmoid or an isotonic step function) is fitted on votes for scenes the voting
+forest did not see: either the out-of-fold votes of k stratified folds of the training pool
+(the forest kept is then the one fitted on the whole pool), or the votes on one stratified
+part held out of the pool (the forest kept is fitted on the rest).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from sklearn.calibration import CalibratedClassifierCV
+from sklearn.frozen import FrozenEstimator
+from sklearn.model_selection import StratifiedKFold
+
+NAN = float("nan")
+ECE_BINS = 10
+
+
+def calibrate(model: Any, x: np.ndarray, label: np.ndarray, method: str) -> Any:
+    """`model` (fitted, left unchanged) with its P(success) mapped by `method` ('sigmoid' or
+    'isotonic'), the map fitted on x (n, D) float64 and label (n,) bool."""
+    return CalibratedClassifierCV(FrozenEstimator(model), method=method).fit(x, label)
+
+
+def fit_calibrated(estimator: Any, x: np.ndarray, label: np.ndarray, method: str,
+                   folds: int) -> tuple[Any, Any]:
+    """(calibrated, raw): `estimator` (unfitted) fitted on x (n, D), label (n,) bool, and its
+    P(success) mapped by `method`, the map fitted on the out-of-fold votes of `folds`
+    stratified folds (unshuffled, so deterministic); raw is the forest fitted on all n."""
+    calibrated = CalibratedClassifierCV(estimator, method=method, cv=StratifiedKFold(folds),
+                                        ensemble=False).fit(x, label)
+    return calibrated, calibrated.calibrated_classifiers_[0].estimator
+
+
+def brier(label: np.ndarray, probability: np.ndarray) -> float:
+    """Mean squared error of P(success) (n,) against outcomes (n,) bool; NaN when n = 0."""
+    label = np.asarray(label, dtype=np.float64)
+    return float(np.mean((np.asarray(probability, np.float64) - label) ** 2)) if len(label) else NAN
+
+
+def expected_calibration_error(label: np.ndarray, probability: np.ndarray,
+                               bins: int = ECE_BINS) -> float:
+    """ECE: the scene-weighted mean |observed success rate - mean P(success)| over `bins`
+    equal-width bins of [0, 1] (a probability of exactly 1 falls in the last); NaN when n = 0."""
+    label = np.asarray(label, dtype=np.float64)
+    probability = np.asarray(probability, dtype=np.float64)
+    if not len(label):
+        return NAN
+    which = np.minimum((probability * bins).astype(int), bins - 1)
+    count = np.bincount(which, minlength=bins)
+    gap = np.abs(np.bincount(which, label, bins) - np.bincount(which, probability, bins))
+    return float(gap.sum() / count.sum())
+
+
+def calibration_scores(label: np.ndarray, before: np.ndarray, after: np.ndarray) -> dict[str, Any]:
+    """Test-split Brier score and ECE of the uncalibrated and calibrated probabilities."""
+    return {"n_test": int(len(label)),
+            "brier_before": brier(label, before), "brier_after": brier(label, after),
+            "ece_before": expected_calibration_error(label, before),
+            "ece_after": expected_calibration_error(label, after)}
+

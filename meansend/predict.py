@@ -1,0 +1,138 @@
+"""P(success) of each action in a novel scene, from its two point clouds, by the final models.
+
+A scene's features go through the same function as the pipeline's (`featurize` on a one-scene
+points table, then the FeatureSet that `train` reads), so a pipeline scene's clouds give
+exactly the feature matrix its model was scored on. Each action's model folder holds a card
+(`card.json`, see `meansend.learning.models`): its featurize params fix the features, its
+recorded feature order is checked against the matrix built here, and its default space (the
+best by learning AUC) is used unless a space is named.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+
+from meansend.config import to_dataclass
+from meansend.config.featurize import FeaturizeConfig
+from meansend.errors import ArtifactError, MeansendError
+from meansend.features.table import TRIALS_COLUMNS, featurize
+from meansend.learning.curves import probability_of_success
+from meansend.learning.models import (
+    CARD,
+    ORACLE_SPACES,
+    features_schema_id,
+    load_model,
+    read_card,
+)
+from meansend.learning.spaces import FeatureSet, features_from_table
+from meansend.segmentation import POINTS_SCHEMA
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """One action's P(success) in [0, 1] by the model of `space`, and whether `space` was
+    the action's default."""
+
+    action: str
+    space: str
+    probability: float
+    default: bool
+
+
+def scene_features(other: np.ndarray, toy: np.ndarray, config: FeaturizeConfig) -> FeatureSet:
+    """The one-row FeatureSet of a scene's clouds (N, 3) metres, robot frame, as `featurize`
+    and `train` compute it (points stored as float32, histograms as the features table's
+    float32). Its outcome and relation are unknown: False and '' stand in for them."""
+    xyz = np.concatenate([other, toy]).astype(np.float32)
+    roles = ["other"] * len(other) + ["toy"] * len(toy)
+    points = pa.table({"scene_id": pa.array(np.zeros(len(xyz), np.int64)),
+                       "role": pa.array(roles, pa.string()),
+                       **{c: pa.array(xyz[:, i], pa.float32()) for i, c in enumerate("xyz")}},
+                      schema=POINTS_SCHEMA)
+    trials = pa.table({"scene_id": [0], "success": [False], "relation": [""]},
+                      schema=TRIALS_COLUMNS)
+    table, _ = featurize(trials, points, config, workers=1, points_source="clouds")
+    return features_from_table(table, "clouds")
+
+
+def card_featurize(card: Mapping[str, Any], source: Path) -> FeaturizeConfig:
+    """The featurize params a model was trained with, checked against this code's schema."""
+    features = card.get("features")
+    if not isinstance(features, Mapping) or not isinstance(features.get("featurize"), Mapping):
+        raise ArtifactError(f"{source}: features.featurize missing (not a model card?)")
+    if features.get("schema") != features_schema_id(features["featurize"]):
+        raise ArtifactError(f"{source}: features schema {features.get('schema')!r} differs from "
+                            f"this meansend's {features_schema_id(features['featurize'])!r} "
+                            "(re-run featurize and train)")
+    try:
+        return to_dataclass(FeaturizeConfig, dict(features["featurize"]), "featurize")
+    except MeansendError as exc:
+        raise ArtifactError(f"{source}: {exc}") from None
+
+
+def choose_space(card: Mapping[str, Any], action: str, space: str | None, source: Path) -> str:
+    """The space to predict with: `space` if given (known and fitted), else the card's default."""
+    spaces = card["spaces"]
+    if space is None:
+        space = card["default_space"]
+        if space is None:
+            raise ArtifactError(f"{source}: {action} has no fitted model (too few balanced "
+                                "scenes of both outcomes)")
+        return space
+    if space in ORACLE_SPACES:
+        raise MeansendError(f"--space {space}: the {space!r} space reads the ground-truth "
+                            "relation, which a novel scene does not have")
+    if space not in spaces:
+        raise MeansendError(f"--space {space}: unknown space for {action} "
+                            f"(known: {', '.join(s for s in spaces if s not in ORACLE_SPACES)})")
+    if not spaces[space].get("fitted"):
+        raise ArtifactError(f"{source}: {action} has no {space} model ({spaces[space].get('reason')})")
+    return space
+
+
+def predict_scene(other: np.ndarray, toy: np.ndarray, *, models: str | Path,
+                  actions: Sequence[str], space: str | None = None) -> dict[str, Prediction]:
+    """action -> Prediction for the clouds of object A (`other`) and B (`toy`), each (N, 3)
+    metres, robot frame, checked beforehand (`meansend.clouds.check_cloud`); `models` is the
+    folder of per-action model folders."""
+    features: dict[str, FeatureSet] = {}  # by schema id: the actions share their features
+    out = {}
+    for action in actions:
+        folder = Path(models) / action
+        card = read_card(folder)
+        source = folder / CARD
+        config = card_featurize(card, source)
+        chosen = choose_space(card, action, space, source)
+        key = card["features"]["schema"]
+        if key not in features:
+            features[key] = scene_features(other, toy, config)
+        entry = card["spaces"][chosen]
+        order = features[key].order(chosen)
+        if entry.get("order") != order:
+            raise ArtifactError(f"{source}: the {chosen} model reads features "
+                                f"{entry.get('order')}, this meansend builds {order} "
+                                "(re-run train)")
+        model = load_model(folder / entry["file"])
+        x = features[key].matrix(chosen)
+        if getattr(model, "n_features_in_", x.shape[1]) != x.shape[1]:
+            raise ArtifactError(f"{folder / entry['file']}: the model reads "
+                                f"{model.n_features_in_} features, the card's order {x.shape[1]}")
+        probability = float(probability_of_success(model, x)[0])
+        out[action] = Prediction(action, chosen, probability, chosen == card["default_space"])
+    return out
+
+
+def check_actions(names: Sequence[str] | None, known: Sequence[str]) -> list[str]:
+    """The actions to predict: `names` (each known), or every known action in order."""
+    if not names:
+        return list(known)
+    for name in names:
+        if name not in known:
+            raise MeansendError(f"--action {name}: unknown action (known: {', '.join(known)})")
+    return list(dict.fromkeys(names))

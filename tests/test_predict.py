@@ -1,0 +1,342 @@
+"""`meansend predict` and `meansend export`: a small real pipeline (render, segment, featurize,
+balance, train on hand-made trials and a small camera), its scenes exported as files and
+predicted again, and every bad input refused with one line and exit status 2."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+import yaml
+from stage_scripts import load_stage
+
+from meansend.artifacts import read_json, read_table, write_json
+from meansend.capture import capture_clouds, read_camera, read_colour, read_colours, read_depth
+from meansend.cli import main
+from meansend.clouds import CloudError, check_cloud, read_cloud, write_cloud
+from meansend.config import load_params
+from meansend.config.compose import compose_params
+from meansend.export import scene_points
+from meansend.learning.models import PREDICTIONS_SCHEMA
+from meansend.simulate import TRIALS_SCHEMA
+from meansend.stage import run_stage
+from meansend.world import palette
+
+ROOT = Path(__file__).resolve().parents[1]
+ACTION = "pull"
+SMALL = ["render.camera.width=160", "render.camera.height=120", "render.camera.focal_px=145.0",
+         "segment.min_points=8", "rerun.samples=0"]
+BASES = ("board", "plate", "crate", "tray")
+
+
+def trial(scene_id: int, rng: np.random.Generator) -> dict:
+    other = (float(rng.uniform(0.5, 0.9)), float(rng.uniform(-0.3, 0.3)), 0.0)
+    toy = (other[0] + float(rng.uniform(-0.25, 0.25)), other[1] + float(rng.uniform(-0.3, 0.3)), 0.0)
+    return {"scene_id": scene_id, "seed": 0, "action": ACTION, "placement": "beside",
+            "other_name": BASES[scene_id % len(BASES)], "other_category": "base",
+            "toy_name": "small cube", "toy_category": "toy",
+            "other_color": list(palette.OTHER["yellow"]), "toy_color": list(palette.TOY["magenta"]),
+            "other_position": list(other), "other_orientation": [0.0, 0.0, 0.0, 1.0],
+            "toy_position": list(toy), "toy_orientation": [0.0, 0.0, 0.0, 1.0],
+            "robot_joints": [0.0] * 8, "tool_position": [0.0, 0.0, 0.0],
+            "tool_orientation": [0.0, 0.0, 0.0, 1.0], "relation": "beside",
+            "success": bool(toy[1] > other[1]),  # a rule the histograms can learn
+            "toy_displacement": [0.0, 0.0, 0.0], "toy_rise": 0.0,
+            "other_displacement": [0.0, 0.0, 0.0], "failure": "none", "settle_attempts": 1}
+
+
+def stage(name: str, tmp: Path, *args: str) -> None:
+    module = load_stage(name)
+    run_stage(module.main, module.parser(), ["--params", str(tmp / "params.yaml"), "--action",
+                                             ACTION, "--workers", "1", *args])
+
+
+@pytest.fixture(scope="module")
+def pipeline(tmp_path_factory) -> Path:
+    """A repository-like folder (params.yaml, data/, models/) after train, on 32 scenes."""
+    tmp = tmp_path_factory.mktemp("pipeline")
+    (tmp / "params.yaml").write_text(compose_params(ROOT / "conf", ["profile=tiny", *SMALL],
+                                                    plugins_path=ROOT))
+    rng = np.random.default_rng(7)
+    d = {s: tmp / "data" / s / ACTION for s in ("simulate", "render", "segment", "featurize",
+                                                 "balance", "train")}
+    for folder in d.values():
+        folder.mkdir(parents=True)
+    pq.write_table(pa.Table.from_pylist([trial(i, rng) for i in range(32)], schema=TRIALS_SCHEMA),
+                   d["simulate"] / "trials.parquet")
+    trials = ["--trials", str(d["simulate"] / "trials.parquet")]
+    stage("render", tmp, *trials, "--out", str(d["render"] / "frames.parquet"),
+          "--rerun", str(tmp / "rerun/render"))
+    stage("segment", tmp, *trials, "--frames", str(d["render"] / "frames.parquet"),
+          "--out", str(d["segment"] / "points.parquet"),
+          "--dropped", str(d["segment"] / "dropped.parquet"),
+          "--report", str(tmp / "segment.json"), "--rerun", str(tmp / "rerun/segment"))
+    stage("featurize", tmp, *trials, "--points", str(d["segment"] / "points.parquet"),
+          "--out", str(d["featurize"] / "features.parquet"), "--rerun", str(tmp / "rerun/featurize"))
+    stage("balance", tmp, "--features", str(d["featurize"] / "features.parquet"),
+          "--out", str(d["balance"] / "split.parquet"), "--report", str(tmp / "balance.json"))
+    stage("train", tmp, "--features", str(d["featurize"] / "features.parquet"),
+          "--split", str(d["balance"] / "split.parquet"), "--curve", str(tmp / "curve.csv"),
+          "--models", str(tmp / "models" / ACTION), "--calibration", str(tmp / "calibration.json"),
+          "--predictions", str(d["train"] / "predictions.parquet"), "--rerun", str(tmp / "rerun/train"))
+    return tmp
+
+
+def run_cli(tmp: Path, *args: str, capsys) -> tuple[int, str, str]:
+    """Exit status, stdout and stderr of `meansend <args>` run in `tmp`."""
+    import os
+
+    here = os.getcwd()
+    os.chdir(tmp)
+    try:
+        main(list(args))
+        code = 0
+    except SystemExit as exc:
+        code = int(exc.code or 0)
+    finally:
+        os.chdir(here)
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_predict_reproduces_the_pipeline_probabilities_from_exported_clouds(pipeline, capsys):
+    table = read_table(pipeline / "data/train" / ACTION / "predictions.parquet", PREDICTIONS_SCHEMA)
+    rows = table.to_pylist()
+    assert rows, "the test split has scenes"
+    card = read_json(pipeline / "models" / ACTION / "card.json")
+    spaces = [s for s, e in card["spaces"].items() if e["fitted"]]
+    scenes = sorted({r["scene_id"] for r in rows})[:2]
+    worst = 0.0
+    for scene in scenes:
+        out = pipeline / f"export-{scene}"
+        code, printed, err = run_cli(pipeline, "export", ACTION, "--scene", str(scene),
+                                     "--out", str(out), capsys=capsys)
+        assert code == 0, err
+        assert "wrote 10 files" in printed
+        for suffix in ("ply", "pcd", "npy"):
+            for space in spaces:
+                code, printed, err = run_cli(
+                    pipeline, "predict", "--toy", str(out / f"toy.{suffix}"),
+                    "--other", str(out / f"other.{suffix}"), "--action", ACTION,
+                    "--space", space, "--json", capsys=capsys)
+                assert code == 0, err
+                result = json.loads(printed)[ACTION]
+                expected = next(r["probability"] for r in rows
+                                if r["scene_id"] == scene and r["space"] == space)
+                assert result["space"] == space
+                worst = max(worst, abs(result["probability"] - expected))
+    assert worst <= 1e-9
+
+
+def test_the_default_space_is_the_cards_best_by_learning_auc(pipeline, capsys):
+    card = read_json(pipeline / "models" / ACTION / "card.json")
+    out = pipeline / "export-default"
+    scene = int(read_table(pipeline / "data/train" / ACTION / "predictions.parquet",
+                           PREDICTIONS_SCHEMA).column("scene_id")[0].as_py())
+    assert run_cli(pipeline, "export", ACTION, "--scene", str(scene), "--out", str(out),
+                   capsys=capsys)[0] == 0
+    code, printed, _ = run_cli(pipeline, "predict", "--toy", str(out / "toy.ply"), "--other",
+                               str(out / "other.ply"), "--action", ACTION, "--json", capsys=capsys)
+    assert code == 0
+    assert json.loads(printed)[ACTION]["space"] == card["default_space"]
+    assert card["features"]["featurize"]["bins_1d"] == 50
+    assert card["spaces"][card["default_space"]]["order"][0] == "pca[0:18]"
+    assert {"brier_before", "brier_after", "ece_before", "ece_after", "accuracy"} <= set(
+        card["spaces"][card["default_space"]]["test"])
+
+
+def test_the_rgbd_capture_gives_the_pipelines_point_clouds(pipeline):
+    cfg = load_params(pipeline / "params.yaml")
+    points = pipeline / "data/segment" / ACTION / "points.parquet"
+    scene = int(read_table(points, pa.schema([pa.field("scene_id", pa.int64(), nullable=False)]))
+                .column("scene_id")[0].as_py())
+    out = pipeline / "capture"
+    assert main_ok(pipeline, "export", ACTION, "--scene", str(scene), "--out", str(out))
+    camera = read_camera(out / "camera.yaml")
+    colour = read_colour(out / "colour.png", camera.intrinsics)
+    expected = scene_points(points, scene)
+    exact = capture_clouds(read_depth(out / "depth.npy", camera.intrinsics), colour, camera,
+                           read_colours(out / "camera.yaml"), cfg.segment)
+    for role, cloud in expected.items():
+        np.testing.assert_array_equal(exact.clouds[role], cloud)
+    # millimetre PNG depth: the same pixels, each point within the half-millimetre rounding
+    # along its ray (the rim filter's 2 cm tolerance is far above it)
+    rounded = capture_clouds(read_depth(out / "depth.png", camera.intrinsics), colour, camera,
+                             read_colours(out / "camera.yaml"), cfg.segment)
+    for role, cloud in expected.items():
+        assert rounded.clouds[role].shape == cloud.shape
+        assert np.abs(rounded.clouds[role] - cloud).max() < 2e-3
+
+
+def main_ok(cwd: Path, *args: str) -> bool:
+    import os
+
+    here = os.getcwd()
+    os.chdir(cwd)
+    try:
+        main(list(args))
+        return True
+    except SystemExit:
+        return False
+    finally:
+        os.chdir(here)
+
+
+def test_predict_from_a_capture_with_json_and_a_rerun_recording(pipeline, capsys):
+    out = pipeline / "capture"
+    if not (out / "camera.yaml").is_file():
+        scene = int(read_table(pipeline / "data/train" / ACTION / "predictions.parquet",
+                               PREDICTIONS_SCHEMA).column("scene_id")[0].as_py())
+        assert main_ok(pipeline, "export", ACTION, "--scene", str(scene), "--out", str(out))
+    rrd = pipeline / "novel.rrd"
+    code, printed, err = run_cli(pipeline, "predict", "--depth", str(out / "depth.npy"),
+                                 "--colour", str(out / "colour.png"), "--camera",
+                                 str(out / "camera.yaml"), "--action", ACTION, "--json",
+                                 "--rerun", str(rrd), capsys=capsys)
+    assert code == 0, err
+    result = json.loads(printed)
+    assert set(result) == {ACTION} and 0.0 <= result[ACTION]["probability"] <= 1.0
+    rerun = shutil.which("rerun", path=str(ROOT / ".venv" / "bin")) or shutil.which("rerun")
+    if rerun:
+        subprocess.run([rerun, "rrd", "verify", str(rrd)], check=True, capture_output=True)
+        printed = subprocess.run([rerun, "rrd", "print", str(rrd)], check=True,
+                                 capture_output=True, text=True).stdout
+        for entity in ("/world/points/toy", "/world/points/other", "/world/camera/colour",
+                       f"/scene/prediction/{ACTION}"):
+            assert entity in printed
+    code, printed, _ = run_cli(pipeline, "predict", "--depth", str(out / "depth.npy"),
+                               "--colour", str(out / "colour.png"), "--camera",
+                               str(out / "camera.yaml"), "--action", ACTION, capsys=capsys)
+    assert code == 0 and printed.splitlines()[1].startswith(ACTION)
+
+
+def one_line_error(pipeline: Path, capsys, *args: str) -> str:
+    code, _, err = run_cli(pipeline, "predict", *args, capsys=capsys)
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), err
+    return lines[0]
+
+
+def cloud_pair(pipeline: Path) -> Path:
+    out = pipeline / "pair"
+    if not (out / "toy.npy").is_file():
+        points = pipeline / "data/segment" / ACTION / "points.parquet"
+        scene = int(read_table(points, pa.schema([pa.field("scene_id", pa.int64(),
+                                                           nullable=False)]))
+                    .column("scene_id")[0].as_py())
+        for role, cloud in scene_points(points, scene).items():
+            write_cloud(out / f"{role}.npy", cloud)
+    return out
+
+
+def test_bad_clouds_are_one_line_errors_naming_the_file(pipeline, capsys, tmp_path):
+    pair = cloud_pair(pipeline)
+    other = str(pair / "other.npy")
+    (tmp_path / "empty.ply").write_bytes(b"")
+    (tmp_path / "garbage.pcd").write_bytes(b"\x00\x01 not a point cloud \xff")
+    (tmp_path / "garbage.ply").write_text("ply\nformat nonsense\n")
+    np.save(tmp_path / "flat.npy", np.zeros((5, 2)))
+    np.save(tmp_path / "none.npy", np.zeros((0, 3)))
+    toy = np.load(pair / "toy.npy").astype(np.float64)
+    np.save(tmp_path / "nan.npy", np.vstack([toy, [[np.nan, 0.0, 0.0]]]))
+    np.save(tmp_path / "inf.npy", np.vstack([toy, [[0.0, np.inf, 0.0]]]))
+    np.save(tmp_path / "mm.npy", toy * 1000.0)
+    np.save(tmp_path / "far.npy", toy + [5.0, 0.0, 0.0])
+    np.save(tmp_path / "behind.npy", toy - [2.0, 0.0, 0.0])
+    cases = {"missing.ply": "no such file", "empty.ply": "not a readable PLY",
+             "garbage.pcd": "not a readable PCD", "garbage.ply": "not a readable PLY",
+             "flat.npy": "expected (N, 3)", "none.npy": "no points", "nan.npy": "NaN or infinite",
+             "inf.npy": "NaN or infinite", "mm.npy": "millimetres", "far.npy": "workspace",
+             "behind.npy": "workspace"}
+    (tmp_path / "cloud.txt").write_text("1 2 3\n")
+    cases["cloud.txt"] = "unknown point-cloud format"
+    for name, message in cases.items():
+        line = one_line_error(pipeline, capsys, "--toy", str(tmp_path / name), "--other", other,
+                              "--action", ACTION)
+        assert str(tmp_path / name) in line and message in line, line
+
+
+def test_bad_models_actions_and_spaces_are_one_line_errors(pipeline, capsys, tmp_path):
+    pair = cloud_pair(pipeline)
+    clouds = ["--toy", str(pair / "toy.npy"), "--other", str(pair / "other.npy")]
+    line = one_line_error(pipeline, capsys, *clouds, "--action", "juggle")
+    assert "--action juggle: unknown action" in line
+    line = one_line_error(pipeline, capsys, *clouds, "--action", ACTION, "--space", "4d")
+    assert "--space 4d: unknown space" in line
+    line = one_line_error(pipeline, capsys, *clouds, "--action", ACTION, "--space", "relation")
+    assert "ground-truth relation" in line
+    line = one_line_error(pipeline, capsys, *clouds, "--action", "lift")  # never trained
+    assert str(Path("models/lift/card.json")) in line
+    models = tmp_path / "models"
+    shutil.copytree(pipeline / "models" / ACTION, models / ACTION)
+    card = read_json(models / ACTION / "card.json")
+    default = card["default_space"]
+    (models / ACTION / f"{default}.skops").unlink()
+    line = one_line_error(pipeline, capsys, *clouds, "--action", ACTION, "--models", str(models))
+    assert f"{default}.skops: no such model file" in line
+    (models / ACTION / f"{default}.skops").write_bytes(b"PK\x03\x04 not really a zip")
+    line = one_line_error(pipeline, capsys, *clouds, "--action", ACTION, "--models", str(models))
+    assert f"{default}.skops: not a skops model file" in line
+    wrong = json.loads(json.dumps(card))
+    wrong["spaces"][default]["order"] = list(reversed(wrong["spaces"][default]["order"]))
+    write_json(models / ACTION / "card.json", wrong)
+    line = one_line_error(pipeline, capsys, *clouds, "--action", ACTION, "--models", str(models))
+    assert str(models / ACTION / "card.json") in line and "reads features" in line
+    wrong = json.loads(json.dumps(card))
+    wrong["features"]["schema"] = "0-old"
+    write_json(models / ACTION / "card.json", wrong)
+    line = one_line_error(pipeline, capsys, *clouds, "--action", ACTION, "--models", str(models))
+    assert str(models / ACTION / "card.json") in line and "features schema" in line
+
+
+def test_bad_captures_are_one_line_errors(pipeline, capsys, tmp_path):
+    out = pipeline / "capture"
+    if not (out / "camera.yaml").is_file():
+        scene = int(read_table(pipeline / "data/train" / ACTION / "predictions.parquet",
+                               PREDICTIONS_SCHEMA).column("scene_id")[0].as_py())
+        assert main_ok(pipeline, "export", ACTION, "--scene", str(scene), "--out", str(out))
+    camera = yaml.safe_load((out / "camera.yaml").read_text())
+    broken = dict(camera, pose={"position": [0, 0, 1], "rotation": [[1, 0, 0], [0, 2, 0],
+                                                                    [0, 0, 1]]})
+    (tmp_path / "rotation.yaml").write_text(yaml.safe_dump(broken))
+    (tmp_path / "nofx.yaml").write_text(yaml.safe_dump(
+        dict(camera, intrinsics={k: v for k, v in camera["intrinsics"].items() if k != "fx"})))
+    (tmp_path / "bad.yaml").write_text("intrinsics: [unclosed\n")
+    (tmp_path / "garbage.png").write_bytes(b"\x89PNG nonsense")
+    capture = {"--depth": str(out / "depth.npy"), "--colour": str(out / "colour.png"),
+               "--camera": str(out / "camera.yaml")}
+
+    def fails(message: str, **changed: str) -> None:
+        args = [a for k, v in {**capture, **changed}.items() for a in (k, v)]
+        line = one_line_error(pipeline, capsys, *args, "--action", ACTION)
+        assert message in line, line
+
+    fails("pose.rotation: not a rotation matrix", **{"--camera": str(tmp_path / "rotation.yaml")})
+    fails("intrinsics.fx", **{"--camera": str(tmp_path / "nofx.yaml")})
+    fails("not valid YAML", **{"--camera": str(tmp_path / "bad.yaml")})
+    fails(f"{tmp_path / 'garbage.png'}: not a readable PNG",
+          **{"--colour": str(tmp_path / "garbage.png")})
+    fails("fewer than segment.min_points", **{"--toy-colour": "1,2,250"})
+    fails("--toy-colour: expected an RGB colour", **{"--toy-colour": "red"})
+    fails(f"{out / 'colour.png'}: ", **{"--depth": str(out / "colour.png")})
+
+
+def test_check_cloud_accepts_the_workspace_and_refuses_its_outside():
+    cloud = np.array([[0.6, 0.1, 0.0], [0.65, 0.12, 0.05]])
+    assert check_cloud(cloud, "c", 1.8) is cloud
+    with pytest.raises(CloudError, match="c: 2 of 2 points lie outside"):
+        check_cloud(cloud + [0.0, 0.0, 3.0], "c", 1.8)
+
+
+def test_clouds_round_trip_through_every_format_bit_for_bit(tmp_path):
+    points = np.random.default_rng(0).random((50, 3)).astype(np.float32)
+    for suffix in ("ply", "pcd", "npy"):
+        write_cloud(tmp_path / f"c.{suffix}", points)
+        np.testing.assert_array_equal(read_cloud(tmp_path / f"c.{suffix}"), points)
