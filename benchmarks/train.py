@@ -57,6 +57,7 @@ def benchmark(root: Path, scenes: int, workers: int, overrides: list[str]) -> No
             "--split", str(root / "balance" / action / "split.parquet"),
             "--curve", str(root / "reports" / "train" / action / "curve.csv"),
             "--models", str(root / "models" / action),
+            "--calibration", str(root / "reports" / "train" / action / "calibration.json"),
             "--predictions", str(root / "train" / action / "predictions.parquet"),
             "--rerun", str(root / "rerun" / action))
     times["evaluate"] = run("evaluate", *common, "--curves", str(root / "reports" / "train"),
