@@ -340,3 +340,29 @@ def test_clouds_round_trip_through_every_format_bit_for_bit(tmp_path):
     for suffix in ("ply", "pcd", "npy"):
         write_cloud(tmp_path / f"c.{suffix}", points)
         np.testing.assert_array_equal(read_cloud(tmp_path / f"c.{suffix}"), points)
+
+
+def test_camera_frame_clouds_with_a_pose_give_the_robot_frame_prediction(pipeline, capsys):
+    pair = cloud_pair(pipeline)
+    out = pipeline / "capture"
+    if not (out / "camera.yaml").is_file():
+        scene = int(read_table(pipeline / "data/train" / ACTION / "predictions.parquet",
+                               PREDICTIONS_SCHEMA).column("scene_id")[0].as_py())
+        assert main_ok(pipeline, "export", ACTION, "--scene", str(scene), "--out", str(out))
+    pose = read_camera(out / "camera.yaml").pose
+    for role in ("other", "toy"):
+        robot = np.load(pair / f"{role}.npy").astype(np.float64)
+        np.save(pair / f"{role}-camera.npy", (robot - pose.position) @ pose.rotation)
+    results = []
+    for suffix, extra in (("", []), ("-camera", ["--pose", str(out / "camera.yaml")])):
+        code, printed, err = run_cli(pipeline, "predict", "--toy", str(pair / f"toy{suffix}.npy"),
+                                     "--other", str(pair / f"other{suffix}.npy"), "--action",
+                                     ACTION, "--json", *extra, capsys=capsys)
+        assert code == 0, err
+        results.append(json.loads(printed)[ACTION])
+    # the two frames differ by float64 rounding only, far below the float32 the points are kept in
+    assert results[0]["space"] == results[1]["space"]
+    assert abs(results[0]["probability"] - results[1]["probability"]) < 1e-6
+    line = one_line_error(pipeline, capsys, "--toy", str(pair / "toy-camera.npy"), "--other",
+                          str(pair / "other-camera.npy"), "--action", ACTION)
+    assert "workspace" in line and "--pose" in line  # without the pose: off the table
