@@ -10,6 +10,7 @@ part held out of the pool (the forest kept is fitted on the rest).
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 import numpy as np
@@ -24,7 +25,11 @@ ECE_BINS = 10
 def calibrate(model: Any, x: np.ndarray, label: np.ndarray, method: str) -> Any:
     """`model` (fitted, left unchanged) with its P(success) mapped by `method` ('sigmoid' or
     'isotonic'), the map fitted on x (n, D) float64 and label (n,) bool."""
-    return CalibratedClassifierCV(FrozenEstimator(model), method=method).fit(x, label)
+    with warnings.catch_warnings():
+        # scikit-learn still splits the scenes into folds, which a frozen model ignores (each
+        # fold's "fit" does nothing): a class smaller than the fold count is no problem here
+        warnings.filterwarnings("ignore", "The least populated class", UserWarning)
+        return CalibratedClassifierCV(FrozenEstimator(model), method=method).fit(x, label)
 
 
 def fit_calibrated(estimator: Any, x: np.ndarray, label: np.ndarray, method: str,
