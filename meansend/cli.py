@@ -35,20 +35,9 @@ def _view(args: argparse.Namespace) -> None:
                 dry_run=args.print_command, save=args.save)
 
 
-def _scene_clouds(args: argparse.Namespace, cfg) -> tuple[dict, object]:
-    """role -> (N, 3) metres, robot frame, checked; and the capture when there was one."""
-    import numpy as np
-
-    from meansend.capture import (
-        capture_clouds,
-        parse_colour,
-        read_camera,
-        read_colour,
-        read_colours,
-        read_depth,
-    )
-    from meansend.clouds import check_cloud, read_cloud, to_robot_frame
-    from meansend.render import ROLES
+def _scene(args: argparse.Namespace, cfg):
+    """The scene of the predict flags: two cloud files or an RGB-D capture."""
+    from meansend.predict import scene_from_capture, scene_from_clouds
 
     radius = cfg.simulate.workspace_radius
     if args.depth or args.colour:
@@ -58,37 +47,14 @@ def _scene_clouds(args: argparse.Namespace, cfg) -> tuple[dict, object]:
                                     "--camera")
         if args.toy or args.other:
             raise MeansendError("--toy/--other: give either two clouds or an RGB-D capture")
-        camera = read_camera(args.camera)
-        colours = read_colours(args.camera)
-        for role in ROLES:
-            given = getattr(args, f"{role}_colour")
-            if given:
-                colours[role] = parse_colour(given, f"--{role}-colour")
-            if role not in colours:
-                raise MeansendError(f"--{role}-colour: the {role}'s colour is neither given nor "
-                                    f"in {args.camera}")
-        depth = read_depth(args.depth, camera.intrinsics)
-        capture = capture_clouds(depth, read_colour(args.colour, camera.intrinsics), camera,
-                                 colours, cfg.segment, source=str(args.depth))
-        clouds = {role: check_cloud(points.astype(np.float64), f"{args.depth} ({role})", radius)
-                  for role, points in capture.clouds.items()}
-        return clouds, capture
-    for role in ROLES:
+        return scene_from_capture(args.depth, args.colour, args.camera, segment=cfg.segment,
+                                  workspace_radius=radius,
+                                  colours={"toy": args.toy_colour, "other": args.other_colour})
+    for role in ("toy", "other"):
         if not getattr(args, role):
             raise MeansendError(f"--{role}: give the {role}'s point cloud (or an RGB-D capture: "
                                 "--depth, --colour, --camera)")
-    pose = None
-    if args.pose:
-        from meansend.capture import read_camera_yaml, read_pose
-
-        pose = read_pose(read_camera_yaml(args.pose), str(args.pose))
-    clouds = {}
-    for role in ROLES:
-        points = read_cloud(getattr(args, role))
-        if pose is not None:
-            points = to_robot_frame(points, pose)
-        clouds[role] = check_cloud(points, str(getattr(args, role)), radius)
-    return clouds, None
+    return scene_from_clouds(args.toy, args.other, pose=args.pose, workspace_radius=radius)
 
 
 def _predict(args: argparse.Namespace) -> None:
@@ -99,14 +65,14 @@ def _predict(args: argparse.Namespace) -> None:
 
     cfg = load_params(args.params)
     actions = check_actions(args.action, list(cfg.actions))
-    clouds, capture = _scene_clouds(args, cfg)
-    models = args.models or cfg.paths.models
-    predictions = predict_scene(clouds["other"], clouds["toy"], models=models, actions=actions,
+    scene = _scene(args, cfg)
+    predictions = predict_scene(scene.clouds["other"], scene.clouds["toy"],
+                                models=args.models or cfg.paths.models, actions=actions,
                                 space=args.space)
     if args.rerun:
         from meansend.recording.novel import log_novel_scene
 
-        log_novel_scene(args.rerun, clouds, predictions, capture)
+        log_novel_scene(args.rerun, scene.clouds, predictions, scene.capture)
     if args.json:
         print(json.dumps({a: {"space": p.space, "probability": p.probability}
                           for a, p in predictions.items()}, indent=2))

@@ -1,5 +1,8 @@
 """P(success) of each action in a novel scene, from its two point clouds, by the final models.
 
+`scene_from_clouds` or `scene_from_capture` read and check a scene's files, `predict_scene`
+predicts; `meansend predict` is these three.
+
 A scene's features go through the same function as the pipeline's (`featurize` on a one-scene
 points table, then the FeatureSet that `train` reads), so a pipeline scene's clouds give
 exactly the feature matrix its model was scored on. Each action's model folder holds a card
@@ -18,8 +21,21 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
+from meansend.capture import (
+    CaptureClouds,
+    capture_clouds,
+    parse_colour,
+    read_camera,
+    read_camera_yaml,
+    read_colour,
+    read_colours,
+    read_depth,
+    read_pose,
+)
+from meansend.clouds import check_cloud, read_cloud, to_robot_frame
 from meansend.config import to_dataclass
 from meansend.config.featurize import FeaturizeConfig
+from meansend.config.segment import SegmentConfig
 from meansend.errors import ArtifactError, MeansendError
 from meansend.features.table import TRIALS_COLUMNS, featurize
 from meansend.learning.curves import probability_of_success
@@ -31,7 +47,52 @@ from meansend.learning.models import (
     read_card,
 )
 from meansend.learning.spaces import FeatureSet, features_from_table
+from meansend.render import ROLES
 from meansend.segmentation import POINTS_SCHEMA
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A novel scene's clouds, role -> (N, 3) float64 metres, robot frame, checked; and the
+    capture they came from, if any."""
+
+    clouds: dict[str, np.ndarray]
+    capture: CaptureClouds | None = None
+
+
+def scene_from_clouds(toy: str | Path, other: str | Path, *, workspace_radius: float,
+                      pose: str | Path | None = None) -> Scene:
+    """The scene of two cloud files (PLY, PCD, .npy), in the robot frame or, given `pose` (a
+    camera YAML), in that camera's optical frame."""
+    camera_pose = read_pose(read_camera_yaml(pose), str(pose)) if pose else None
+    clouds = {}
+    for role, path in (("other", other), ("toy", toy)):
+        points = read_cloud(path)
+        if camera_pose is not None:
+            points = to_robot_frame(points, camera_pose)
+        clouds[role] = check_cloud(points, str(path), workspace_radius)
+    return Scene(clouds)
+
+
+def scene_from_capture(depth: str | Path, colour: str | Path, camera: str | Path, *,
+                       segment: SegmentConfig, workspace_radius: float,
+                       colours: Mapping[str, Any] | None = None) -> Scene:
+    """The scene of an RGB-D capture's files (`meansend.capture`); `colours` (role -> RGB or
+    'r,g,b', None to take the camera YAML's) overrides the colours in the camera YAML."""
+    cam = read_camera(camera)
+    targets = read_colours(camera)
+    for role, given in (colours or {}).items():
+        if given is not None:
+            targets[role] = parse_colour(given, f"--{role}-colour")
+    for role in ROLES:
+        if role not in targets:
+            raise MeansendError(f"--{role}-colour: the {role}'s colour is neither given nor "
+                                f"in {camera}")
+    capture = capture_clouds(read_depth(depth, cam.intrinsics), read_colour(colour, cam.intrinsics),
+                             cam, targets, segment, source=str(depth))
+    clouds = {role: check_cloud(points.astype(np.float64), f"{depth} ({role})", workspace_radius)
+              for role, points in capture.clouds.items()}
+    return Scene(clouds, capture)
 
 
 @dataclass(frozen=True)
