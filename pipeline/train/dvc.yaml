@@ -13,6 +13,7 @@ stages:
         --split ${paths.balance}/${key}/split.parquet
         --curve ${paths.reports}/train/${key}/curve.csv
         --models ${paths.models}/${key}
+        --calibration ${paths.reports}/train/${key}/calibration.json
         --predictions ${paths.train}/${key}/predictions.parquet
         --rerun ${paths.rerun}/train/${key}
       deps:
@@ -32,6 +33,7 @@ stages:
       params:
         - seed
         - train
+        - featurize
         - rerun
       outs:
         - ${paths.models}/${key}:
@@ -40,4 +42,7 @@ stages:
             persist: true
         - ${paths.reports}/train/${key}/curve.csv:
             persist: true
+            cache: false
+      metrics:
+        - ${paths.reports}/train/${key}/calibration.json:
             cache: false
