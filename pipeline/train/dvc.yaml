@@ -45,4 +45,5 @@ stages:
             cache: false
       metrics:
         - ${paths.reports}/train/${key}/calibration.json:
+            persist: true
             cache: false
