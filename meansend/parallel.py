@@ -3,6 +3,9 @@
 Workers are spawned, not forked, so that no pybullet client or other state of the parent
 leaks into them; each chunk opens what it needs (a simulator) inside the worker. Results
 always come back in item order, so outputs do not depend on the number of workers.
+With env MEANSEND_EXECUTOR=ray the chunks run as Ray tasks instead, on a cluster or a Ray
+started for the stage (`meansend.ray_executor`), with the same order and the same bound on
+the chunks in flight; the default, `local`, is the process pool.
 A spawned worker re-imports the parent's main script (all but its `__main__` block): the
 stage scripts that fan out therefore import the library inside `main()`, so that a worker
 loads only what its task needs (not rerun, for one).
@@ -12,12 +15,15 @@ from __future__ import annotations
 
 import itertools
 import multiprocessing
+import os
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from typing import TypeVar
 
 from tqdm import tqdm
+
+from meansend.errors import MeansendError
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -29,6 +35,21 @@ def _lazy_chunks(items: Iterable[T], chunk_size: int) -> Iterator[list[T]]:
     iterator = iter(items)
     while chunk := list(itertools.islice(iterator, chunk_size)):
         yield chunk
+
+
+EXECUTORS = ("local", "ray")
+
+
+def executor() -> str:
+    """Where chunks run: env MEANSEND_EXECUTOR, `local` (the process pool, the default) or `ray`.
+
+    Not a param: outputs never depend on it.
+    """
+    value = os.environ.get("MEANSEND_EXECUTOR", "").strip() or "local"
+    if value not in EXECUTORS:
+        raise MeansendError(f"MEANSEND_EXECUTOR: expected one of {', '.join(EXECUTORS)}, "
+                            f"got {value!r}")
+    return value
 
 
 def pool_size(workers: int, total: int | None, min_per_worker: int) -> int:
@@ -52,14 +73,24 @@ def imap_chunks(fn: Callable[[list[T]], list[R]], items: Iterable[T], *, workers
     memory stays bounded however large the inputs and results (rendered frames) are. `fn`
     must be a top-level (picklable) function taking a list and returning a list. With
     `workers == 1`, or too few items to give each worker `min_per_worker` (see `pool_size`),
-    it runs in this process, which gives the same results.
+    it runs in this process, which gives the same results. With MEANSEND_EXECUTOR=ray every
+    chunk is a Ray task, whatever their number (`meansend.ray_executor.imap_ray`).
     """
     if total is None and isinstance(items, Sequence):
         total = len(items)
-    workers = pool_size(workers, total, min_per_worker)
+    on_ray = executor() == "ray"
+    requested, workers = workers, pool_size(workers, total, min_per_worker)
     chunks = _lazy_chunks(items, chunk_size)
     with tqdm(total=total, desc=desc, unit="scene", leave=False,
               disable=None if total is None or total > 1 else True) as bar:
+        if on_ray:
+            from meansend.ray_executor import imap_ray
+
+            for result, size in imap_ray(fn, chunks, workers=requested, in_flight=in_flight,
+                                         desc=desc):
+                bar.update(size)
+                yield result
+            return
         if workers <= 1 or (total is not None and total <= chunk_size):
             for chunk in chunks:
                 result = fn(chunk)

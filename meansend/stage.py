@@ -10,6 +10,7 @@ import sys
 from collections.abc import Callable
 
 from meansend.errors import MeansendError
+from meansend.parallel import executor
 
 
 def default_workers() -> int:
@@ -70,6 +71,7 @@ def run_stage(main: Callable[[argparse.Namespace], None], parser: argparse.Argum
             args.workers = default_workers()
         if args.workers is not None and args.workers < 1:
             raise MeansendError(f"--workers: must be >= 1, got {args.workers}")
+        executor()  # a bad MEANSEND_EXECUTOR fails before any work
         main(args)
     except MeansendError as exc:
         print(f"error: {exc}", file=sys.stderr)

@@ -18,3 +18,12 @@ def tiny_params(tmp_path_factory) -> Path:
     path = tmp_path_factory.mktemp("params") / "params.yaml"
     write_text(path, compose_params(ROOT / "conf", ["profile=tiny"], plugins_path=ROOT))
     return path
+
+
+@pytest.fixture(scope="session")
+def ray_cluster():
+    """One local Ray of two CPUs for the whole session (skipped without the `ray` extra)."""
+    ray = pytest.importorskip("ray")
+    ray.init(address="local", num_cpus=2, include_dashboard=False, logging_level="WARNING")
+    yield ray
+    ray.shutdown()
