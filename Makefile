@@ -19,6 +19,11 @@ $(STAMP)/installed: pyproject.toml
 
 setup: $(STAMP)/installed
 
+# Ray (MEANSEND_EXECUTOR=ray, docs/CLUSTER.md) is an extra: the tests need it, `make repro` does not.
+$(STAMP)/ray: $(STAMP)/installed
+	$(BIN)/uv pip install --quiet --compile-bytecode --python $(BIN)/python -e '.[dev,ray]'
+	@touch $@
+
 # The whole pipeline on the default profile (params.yaml is composed from conf/ and committed).
 repro: setup
 	$(BIN)/meansend params --check
@@ -28,7 +33,7 @@ repro: setup
 tiny: setup
 	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/dvc exp run -S profile=tiny
 
-test: setup
+test: setup $(STAMP)/ray
 	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/python -m pytest -q
 
 lint: setup
