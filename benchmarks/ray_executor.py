@@ -12,8 +12,15 @@ second `ray start --address ... --num-cpus 1`), and the tiny profile's whole pip
 `dvc repro -f` on the cluster; prints both wall times and whether every data/**/*.parquet
 is byte-identical. Every Ray process it started is stopped at the end (by process id).
 
+`cost`: one action's per-trial stages (simulate, render, segment, featurize) on the default
+profile, `--trials` scenes, run from their scripts' main functions in this process with
+MEANSEND_EXECUTOR=ray (RAY_ADDRESS's cluster, else a local Ray of `--workers` CPUs); prints
+each stage's seconds and the cluster's CPU-seconds per 1,000 trials (wall time x CPUs, each
+stage's start included, so an upper bound for larger runs).
+
 Usage: python benchmarks/ray_executor.py overhead [--trials 64] [--workers 2] [--rounds 2]
        python benchmarks/ray_executor.py cluster [--port 6390]
+       python benchmarks/ray_executor.py cost [--trials 64] [--workers 2] [--action pull]
 """
 
 from __future__ import annotations
@@ -127,6 +134,8 @@ def cluster(args: argparse.Namespace) -> None:
 
     address = f"{get_node_ip_address()}:{args.port}"
     ray = str(BIN / "ray")
+    # the workers at the stages' priority, as the pool's (meansend.ray_executor.connect)
+    env.setdefault("RAY_worker_niceness", "0")
     common = ["--num-cpus", "1", "--temp-dir", str(temp_dir), "--disable-usage-stats"]
     try:
         subprocess.run([ray, "start", "--head", "--port", str(args.port),
@@ -150,6 +159,54 @@ def cluster(args: argparse.Namespace) -> None:
         print(f"logs and outputs kept in {work}")
 
 
+def _stage(name: str):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(f"stage_{name}", ROOT / "stages" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def cost(args: argparse.Namespace) -> None:
+    from meansend.config.compose import compose_params
+    from meansend.ray_executor import connect
+    from meansend.stage import run_stage
+
+    os.environ["MEANSEND_EXECUTOR"] = "ray"
+    work = Path(tempfile.mkdtemp(prefix="meansend-ray-cost-"))
+    params = work / "params.yaml"
+    params.write_text(compose_params(ROOT / "conf", [f"simulate.trials={args.trials}"],
+                                     plugins_path=ROOT))
+    start = time.perf_counter()
+    ray = connect(args.workers)
+    cpus = int(ray.cluster_resources()["CPU"])
+    print(f"ray.init {time.perf_counter() - start:.1f} s, {cpus} CPUs")
+    t, f = work / "trials.parquet", work / "frames.parquet"
+    pts, feats = work / "points.parquet", work / "features.parquet"
+    argv = {
+        "simulate": ["--out", t, "--report", work / "s.json", "--rerun", work / "r-s"],
+        "render": ["--trials", t, "--out", f, "--rerun", work / "r-r"],
+        "segment": ["--trials", t, "--frames", f, "--out", pts, "--dropped", work / "d.parquet",
+                    "--report", work / "g.json", "--rerun", work / "r-g"],
+        "featurize": ["--trials", t, "--points", pts, "--out", feats, "--rerun", work / "r-f"],
+    }
+    total = 0.0
+    for name, extra in argv.items():
+        module = _stage(name)
+        start = time.perf_counter()
+        run_stage(module.main, module.parser(), ["--params", str(params), "--action", args.action,
+                                                 "--workers", str(args.workers),
+                                                 *map(str, extra)])
+        seconds = time.perf_counter() - start
+        total += seconds
+        print(f"{name:<10} {seconds:>7.1f} s  {seconds * cpus / args.trials * 1000:>8.0f} "
+              f"CPU-s per 1,000 trials")
+    print(f"{'all four':<10} {total:>7.1f} s  {total * cpus / args.trials * 1000:>8.0f} "
+          f"CPU-s per 1,000 trials ({args.trials} trials of {args.action}, {cpus} CPUs)")
+    shutil.rmtree(work, ignore_errors=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -161,8 +218,12 @@ def main() -> None:
     p.add_argument("--rounds", type=int, default=2)
     p = sub.add_parser("cluster")
     p.add_argument("--port", type=int, default=6390)
+    p = sub.add_parser("cost")
+    p.add_argument("--action", default="pull")
+    p.add_argument("--trials", type=int, default=64)
+    p.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
-    {"overhead": overhead, "cluster": cluster}[args.command](args)
+    {"overhead": overhead, "cluster": cluster, "cost": cost}[args.command](args)
 
 
 if __name__ == "__main__":
