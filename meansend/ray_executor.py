@@ -77,8 +77,8 @@ def connect(workers: int) -> Any:
             ray.init(address=address, **options)
         else:
             # Ray runs its workers at nice 15 (so that its own daemons stay responsive); the
-            # stage's chunks should run at the stage's priority, as the pool's do: on a machine
-            # shared with other work, nice 15 made the simulate call twice as slow.
+            # stage's chunks should run at the stage's priority, as the pool's do, or on a
+            # machine shared with other work every other process takes the CPU from them.
             os.environ.setdefault("RAY_worker_niceness", "0")
             ray.init(address="local", num_cpus=workers, **options)
     except ConnectionError as exc:  # Ray's errors for a cluster it cannot reach or join
