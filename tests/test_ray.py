@@ -196,3 +196,25 @@ def test_an_unreachable_ray_address_is_a_one_line_error_not_a_hang(params, tmp_p
     assert done.stderr.strip().splitlines()[-1].startswith(
         "error: RAY_ADDRESS: no Ray cluster reachable at 127.0.0.1:1")
     assert not (tmp_path / "trials.parquet").exists()
+
+
+def _double(chunk: list[int]) -> list[int]:
+    return [2 * x for x in chunk]
+
+
+def test_ray_keeps_two_chunks_per_cpu_in_flight_and_yields_them_in_order(ray_cluster, monkeypatch):
+    from meansend.parallel import imap_chunks
+
+    on_ray(monkeypatch)
+    taken: list[int] = []
+
+    def items():
+        for i in range(40):
+            taken.append(i)
+            yield i
+
+    results = imap_chunks(_double, items(), workers=2, desc="t", chunk_size=3, total=40)
+    assert next(results) == [0, 2, 4]
+    # 2 CPUs x 2 chunks of 3 sent before the first result, and one more chunk after it
+    assert len(taken) == (2 * 2 + 1) * 3
+    assert [x for chunk in results for x in chunk] == [2 * i for i in range(3, 40)]
