@@ -34,6 +34,7 @@ stages:
       - meansend/seeding.py
       - meansend/artifacts.py
       - meansend/parallel.py
+      - meansend/ray_executor.py
       - meansend/stage.py
       - meansend/learning
       - ${paths.reports}/train
@@ -71,6 +72,7 @@ stages:
       - meansend/seeding.py
       - meansend/artifacts.py
       - meansend/parallel.py
+      - meansend/ray_executor.py
       - meansend/stage.py
       - meansend/learning
       - ${paths.train}

@@ -38,6 +38,7 @@ def stage_argv(name: str, params: Path, out: Path, action: str, workers: int) ->
                     "--report", out / "balance.json"],
         "train": ["--features", features, "--split", out / "split.parquet",
                   "--curve", out / "curve.csv", "--models", out / "models",
+                  "--calibration", out / "calibration.json",
                   "--predictions", out / "predictions.parquet", "--rerun", out / "rerun-train"],
     }[name]
     return common + [str(a) for a in extra]

@@ -21,6 +21,7 @@ stages:
         - meansend/seeding.py
         - meansend/artifacts.py
         - meansend/parallel.py
+        - meansend/ray_executor.py
         - meansend/stage.py
         - meansend/features
         - meansend/world

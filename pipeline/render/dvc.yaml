@@ -20,6 +20,7 @@ stages:
         - meansend/seeding.py
         - meansend/artifacts.py
         - meansend/parallel.py
+        - meansend/ray_executor.py
         - meansend/stage.py
         - meansend/world
         - meansend/actions

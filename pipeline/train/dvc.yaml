@@ -24,6 +24,7 @@ stages:
         - meansend/seeding.py
         - meansend/artifacts.py
         - meansend/parallel.py
+        - meansend/ray_executor.py
         - meansend/stage.py
         - meansend/learning
         - meansend/recording/__init__.py
