@@ -3,7 +3,9 @@
 Runs `--trials` scenes of each action in this process (one core) and prints, per action
 and in all, the core-seconds per trial spent settling the scene (drawing, building,
 settling, relation) and acting (the motion and the measurement), and trials per
-core-second. Usage: python benchmarks/simulate.py [--params params.yaml] [--trials 8]
+core-second. The reference workload (`benchmarks/reference.py`) is timed before and after
+the trials, and the core-seconds per trial are also given in its units (the better of the
+two timings). Usage: python benchmarks/simulate.py [--params params.yaml] [--trials 8]
 [--actions pull,push].
 """
 
@@ -11,6 +13,8 @@ from __future__ import annotations
 
 import argparse
 import time
+
+from reference import reference_unit_seconds
 
 from meansend.config import load_params
 from meansend.simulate import SimulateJob, simulate_trials
@@ -24,6 +28,7 @@ def main() -> None:
     args = parser.parse_args()
     cfg = load_params(args.params)
     actions = args.actions.split(",") if args.actions else list(cfg.actions)
+    unit = reference_unit_seconds()
     print(f"{'action':<12} {'trials':>6} {'settle s':>9} {'act s':>7} {'core-s':>7} "
           f"{'trials/core-s':>13}")
     total_settle = total_act = 0.0
@@ -43,6 +48,10 @@ def main() -> None:
     print(f"{'all':<12} {total:>6} {total_settle / total:>9.3f} {total_act / total:>7.3f} "
           f"{(total_settle + total_act) / total:>7.3f} {total / (total_settle + total_act):>13.1f}")
     print(f"process time including set-up: {core:.1f} core-s, {total / core:.1f} trials/core-s")
+    unit = min(unit, reference_unit_seconds())
+    per_trial = (total_settle + total_act) / total
+    print(f"reference unit {unit * 1e3:.2f} ms; per trial: {per_trial:.4f} core-s, "
+          f"{per_trial / unit:.2f} reference units")
 
 
 if __name__ == "__main__":
