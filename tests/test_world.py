@@ -72,6 +72,51 @@ def test_driven_motion_follows_a_straight_line_to_the_target(sim) -> None:
     assert motion.error < 0.01 and not motion.arm_contact
 
 
+def test_placing_the_arm_puts_the_tcp_at_the_pose_without_physics(sim) -> None:
+    sim.reset()
+    arm = Arm.load(sim, gripper=True)
+    arm.reset_home()
+    arm.hold()
+    steps = sim._steps
+    motion = arm.place((0.7, 0.2, 0.2), down(0.3))
+    assert sim._steps == steps  # no physics step
+    assert motion.error < 0.01 and not motion.arm_contact
+    assert np.allclose(arm.tcp()[0], (0.7, 0.2, 0.2), atol=0.01)
+    # the steps a driven move at arm_speed would have taken, for the trial's time budget
+    assert motion.steps > 0.5 / sim.cfg.arm_speed / sim.cfg.time_step
+
+
+def test_placing_the_arm_into_an_object_reports_the_overlap(sim) -> None:
+    sim.reset()
+    arm = Arm.load(sim, gripper=True)
+    arm.reset_home()
+    block = sim.load_object("block", palette.OTHER["green"], (0.7, 0.0, 0.0), (0, 0, 0, 1))
+    arm.watched = (block,)
+    assert arm.place((0.7, 0.0, 0.1), down(0.0)).arm_contact
+
+
+def test_rest_stops_once_the_objects_are_still_and_not_before(sim) -> None:
+    scene = build_scene(sim, _layout())
+    bodies = (scene.bodies["other"], scene.bodies["toy"])
+    assert sim.rest(bodies, 240) == 24  # settled: two still checks, 12 steps apart
+    sim.client.resetBaseVelocity(scene.bodies["toy"], (0.0, 0.0, 1.0))
+    assert 24 < sim.rest(bodies, 240) < 240  # thrown up, it falls back and comes to rest
+    sim.client.resetBaseVelocity(scene.bodies["toy"], (0.0, 0.0, 2.0))
+    assert sim.rest(bodies, 12) == 12  # never longer than asked
+
+
+def test_robot_base_and_objects_on_the_table_make_no_contact_pairs(sim) -> None:
+    """The welded base never collides with the table, and the floor is a slab under the
+    table, not an infinite plane, so nothing resting on the table pairs with it."""
+    scene = build_scene(sim, _layout())
+    c = sim.client
+    for link in scene.arm.joints.fixed:
+        assert not c.getContactPoints(bodyA=scene.bodies["robot"], bodyB=scene.bodies["table"],
+                                      linkIndexA=link)
+    lo, hi = c.getAABB(scene.bodies["toy"])
+    assert scene.bodies["floor"] not in {b for b, _ in c.getOverlappingObjects(lo, hi) or ()}
+
+
 def _layout(other="bowl", toy="die", toy_xy=(0.7, 0.0), toy_z=0.09) -> Layout:
     return Layout("inside", other, toy, palette.OTHER["green"], palette.TOY["red"],
                   np.array([0.7, 0.0]), 0.3, 0.01, np.array(toy_xy), 0.0, toy_z)

@@ -12,7 +12,7 @@ placement:            # mixture weights of the scene layouts (normalised)
   near: 0.5           # share of beside draws that put the toy right next to the base ...
   near_gap: 0.08      # ... its footprint at most this far (m) from the other's
   spread: 0.9         # ontop/inside toys land within this share of the room left on top (in it)
-wait_steps: 60         # physics steps after the motion, before measuring
+wait_steps: 60         # at most this many physics steps after the motion (fewer at rest)
 drag_distance: 0.25    # metres
 success_distance: 0.15 # the toy moved at least this far towards the robot
 margin: 0.045          # the closed gripper this far beyond the base's far edge

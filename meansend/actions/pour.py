@@ -20,7 +20,7 @@ def run(trial: Trial) -> Outcome:
     turn = (*(axis * math.sin(half)), math.cos(half))
     _, tilted = trial.sim.client.multiplyTransforms((0, 0, 0), turn, (0, 0, 0), orn)
     trial.move(up, orn, tilt_to=tilted)
-    trial.arm.wait(cfg.wait_steps)
+    trial.rest(cfg.wait_steps)
     c = trial.sim.client
     toy = trial.sim.pose(trial.toy)[0]
     moved = float(np.linalg.norm(toy - trial.scene.toy_position))

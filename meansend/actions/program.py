@@ -110,9 +110,20 @@ class Trial:
 
     def approach(self, xy: np.ndarray, yaw: float, z: float) -> Motion:
         """Over the scene at the safe height, then straight down to `z`; the tool pose there
-        is the trial's recorded tool pose."""
+        is the trial's recorded tool pose.
+
+        The first leg, from home high above the scene to the safe height, is a free-space
+        move: the arm is placed at its end (`Arm.place`) rather than driven there, unless
+        it would touch an object there; then, and for every other leg, it is driven."""
         orn = down(yaw)
-        self.move((xy[0], xy[1], self.safe_z()), orn)
+        above = (xy[0], xy[1], self.safe_z())
+        home = self.arm.joint_positions()
+        transit = self.arm.place(above, orn)
+        if transit.arm_contact:
+            self.arm.reset_joints(home)
+            self.move(above, orn)
+        else:
+            self.motions.append(transit)
         motion = self.move((xy[0], xy[1], z), orn, speed=self.sim.cfg.descend_speed)
         self.tool_pose = self.arm.tcp()
         return motion
@@ -129,8 +140,13 @@ class Trial:
         """Raise the held object straight up by `height` metres at work speed, let the scene
         rest `wait_steps` steps, and return how far the toy rose (metres) since the start."""
         self.rise(height, WORK_SPEED)
-        self.arm.wait(wait_steps)
+        self.rest(wait_steps)
         return float(self.sim.pose(self.toy)[0][2] - self.scene.toy_position[2])
+
+    def rest(self, max_steps: int) -> None:
+        """Let the world run after the motion, before the outcome is measured: `max_steps`
+        steps, or fewer once both objects are at rest (`Simulator.rest`)."""
+        self.sim.rest((self.other, self.toy), max_steps)
 
     def retreat(self, dz: float = 0.1) -> None:
         """Straight up by `dz` metres from where the tool is."""

@@ -18,6 +18,6 @@ def run(trial: Trial) -> Outcome:
     end[2] = cfg.tool_height
     trial.move(end, orn, speed=WORK_SPEED)
     trial.retreat()
-    trial.arm.wait(cfg.wait_steps)
+    trial.rest(cfg.wait_steps)
     moved = -toward_robot(trial, trial.sim.pose(trial.toy)[0] - trial.scene.toy_position)
     return finish(trial, moved >= cfg.success_distance)

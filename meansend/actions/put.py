@@ -23,7 +23,7 @@ def run(trial: Trial) -> Outcome:
     trial.move((goal[0], goal[1], base_top + cfg.release_height + tcp_over_bottom), orn)
     trial.arm.open()
     trial.retreat()
-    trial.arm.wait(cfg.wait_steps)
+    trial.rest(cfg.wait_steps)
     c = trial.sim.client
     on_base = bool(c.getContactPoints(bodyA=trial.toy, bodyB=trial.other))
     on_table = bool(c.getContactPoints(bodyA=trial.toy, bodyB=trial.scene.bodies["table"]))

@@ -26,5 +26,5 @@ def rake_stroke(trial: Trial, distance: float) -> float:
     end[:2] += handle[:2] * distance
     trial.move(end, orn, speed=WORK_SPEED)
     trial.retreat()
-    trial.arm.wait(cfg.wait_steps)
+    trial.rest(cfg.wait_steps)
     return toward_robot(trial, trial.sim.pose(trial.toy)[0] - trial.scene.toy_position)

@@ -50,7 +50,7 @@ def run(trial: Trial) -> Outcome:
     end[:2] += s * v * cfg.push_distance
     trial.move(end, orn, speed=WORK_SPEED)
     trial.retreat(0.3)
-    trial.arm.wait(cfg.wait_steps)
+    trial.rest(cfg.wait_steps)
     toy_moved = float(np.linalg.norm(trial.sim.pose(trial.toy)[0] - trial.scene.toy_position))
     success = blocked_before and not path_blocked(trial) and toy_moved < cfg.max_toy_motion
     return finish(trial, success)

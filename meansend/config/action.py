@@ -58,7 +58,8 @@ class ActionConfig:
     program: str = ""
     partner: str = "base"
     placement: PlacementConfig = field(default_factory=PlacementConfig)
-    wait_steps: int = 60  # physics steps after the motion, before the outcome is measured
+    wait_steps: int = 60  # at most this many physics steps after the motion (fewer once
+    # both objects rest), before the outcome is measured
 
     def __post_init__(self) -> None:
         require(self.partner in PARTNERS, "partner",

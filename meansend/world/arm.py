@@ -48,6 +48,7 @@ class Arm:
     grasp: int | None = None
     rake: int | None = None
     rest: list[float] = field(default_factory=list)  # IK null-space rest pose
+    opening: float = FINGER_TRAVEL  # metres per finger: where the fingers are driven to
     watched: tuple[int, ...] = ()  # bodies whose contact with the arm's links counts as a hit
 
     @classmethod
@@ -58,7 +59,8 @@ class Arm:
         return arm
 
     # --- kinematic set-up (before physics runs) ---
-    def _set(self, q: np.ndarray) -> None:
+    def reset_joints(self, q: np.ndarray) -> None:
+        """Set every movable joint (pybullet order) to `q`, at rest, with no physics."""
         for j, value in zip(self.joints.movable, q, strict=True):
             self.sim.client.resetJointState(self.body, j, float(value))
 
@@ -67,15 +69,23 @@ class Arm:
         q = np.zeros(len(self.joints.movable))
         if self.gripper:
             q[[self.joints.movable.index(f) for f in self.joints.fingers]] = FINGER_TRAVEL
-        self._set(q)
+        self.reset_joints(q)
         for _ in range(iterations):
             q = self.ik(position, orientation)
-            self._set(q)
+            self.reset_joints(q)
         self.rest = list(q)
         return float(np.linalg.norm(self.tcp()[0] - np.asarray(position)))
 
     def reset_home(self) -> None:
-        self.reset_to(HOME_TCP, down(0.0))
+        """The arm at HOME_TCP. Its joints there are solved once per Simulator: the robot is
+        the same in every scene, so every solution would be the same."""
+        q = self.sim.home.get(self.gripper)
+        if q is None:
+            self.reset_to(HOME_TCP, down(0.0))
+            self.sim.home[self.gripper] = np.array(self.rest)
+        else:
+            self.reset_joints(q)
+            self.rest = list(q)
 
     def ik(self, position, orientation) -> np.ndarray:
         """(J,) joint positions for the tcp pose, from the current joint state."""
@@ -107,6 +117,7 @@ class Arm:
                                     positionGains=[POSITION_GAIN] * n)
 
     def _fingers(self, opening: float, force: float = FINGER_FORCE) -> None:
+        self.opening = opening
         if self.gripper:
             self.sim.client.setJointMotorControlArray(
                 self.body, list(self.joints.fingers), pybullet.POSITION_CONTROL,
@@ -161,8 +172,29 @@ class Arm:
         motion.steps = step
         return motion
 
-    def wait(self, steps: int) -> None:
-        self.sim.step(steps)
+    def place(self, position, orientation, iterations: int = 8) -> Motion:
+        """Put the tcp at the pose with no physics, as `reset_to` does but from the joints
+        as they are, the fingers where they are driven, every joint at rest and held there:
+        the end of a free-space move. Motion.steps: the steps that the line alone would
+        take at `arm_speed`; arm_contact: the arm or tool would overlap an object there."""
+        dt = self.sim.cfg.time_step
+        start = self.tcp()[0]
+        target = np.asarray(position, dtype=np.float64)
+        fingers = [self.joints.movable.index(f) for f in self.joints.fingers]
+        q = self.joint_positions()
+        for _ in range(iterations):
+            q = self.ik(target, orientation)
+            q[fingers] = self.opening
+            self.reset_joints(q)
+        self._drive(q)
+        c = self.sim.client
+        motion = Motion()
+        motion.arm_contact = any(c.getClosestPoints(self.body, other, 0.0)
+                                 for other in self.watched)
+        motion.error = float(np.linalg.norm(self.tcp()[0] - target))
+        motion.steps = max(IK_EVERY, int(math.ceil(np.linalg.norm(target - start)
+                                                   / self.sim.cfg.arm_speed / dt)))
+        return motion
 
     # --- gripper ---
     def open(self, steps: int = 24, gap: float | None = None) -> None:

@@ -124,11 +124,13 @@ class RobotJoints:
     tcp: int
     links: dict[str, int]
     limits: tuple[list[float], list[float], list[float]]  # lower, upper, range per movable
+    fixed: tuple[int, ...] = (-1,)  # the base and every link welded to it by fixed joints
 
     @classmethod
     def of(cls, client, body: int) -> RobotJoints:
         names, links, movable, lower, upper = {}, {"base": -1}, [], [], []
-        for j in range(client.getNumJoints(body)):
+        fixed = [-1]
+        for j in range(client.getNumJoints(body)):  # pybullet lists parents before children
             info = client.getJointInfo(body, j)
             names[info[1].decode()] = j
             links[info[12].decode()] = j
@@ -136,10 +138,12 @@ class RobotJoints:
                 movable.append(j)
                 lower.append(info[8])
                 upper.append(info[9])
+            elif info[16] in fixed:
+                fixed.append(j)
         ranges = [u - lo for lo, u in zip(lower, upper, strict=True)]
         return cls(tuple(names[n] for n in ARM_JOINTS),
                    tuple(names[n] for n in FINGER_JOINTS if n in names),
-                   tuple(movable), links["tcp"], links, (lower, upper, ranges))
+                   tuple(movable), links["tcp"], links, (lower, upper, ranges), tuple(fixed))
 
 
 def down(yaw: float, tilt: float = 0.0) -> tuple[float, float, float, float]:

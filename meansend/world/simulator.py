@@ -33,6 +33,7 @@ log = logging.getLogger(__name__)
 TABLE_HALF = (1.1, 1.95, 0.025)  # x from -0.3 to 1.9 m: the half disc of radius 1.8 m fits
 TABLE_CENTRE = (0.8, 0.0, -0.025)
 FLOOR_Z = -0.75
+FLOOR_HALF = (4.0, 4.0, 0.05)
 # What a Simulator reads of SimulateConfig before any arm moves: all that the render stage
 # depends on (its dvc.yaml params list them too; a config test checks that they agree).
 SIMULATOR_KEYS = ("time_step", "solver_iterations", "robot_scale", "table_friction")
@@ -56,6 +57,8 @@ class Simulator:
         self.trace_every = 8
         self._steps = 0
         self._com: dict[int, np.ndarray] = {}  # body -> centre of mass in its URDF frame
+        self.home: dict[bool, np.ndarray] = {}  # gripper -> the arm's joints at home
+        self._statics: tuple[int, ...] = ()  # the table and the floor
         self.scenery: Scenery | None = None  # what the last `rebuild` built, for the next
 
     def __enter__(self) -> Simulator:
@@ -89,11 +92,15 @@ class Simulator:
                      if self.visual else -1)
         table = c.createMultiBody(0.0, table_col, table_vis, basePosition=TABLE_CENTRE)
         c.changeDynamics(table, -1, lateralFriction=self.cfg.table_friction)
-        floor_col = c.createCollisionShape(pybullet.GEOM_PLANE)
+        # a slab rather than a plane: a plane's bounds are infinite, so every link and object
+        # would be a collision pair with it on every step; the slab's top is the floor
+        floor_col = c.createCollisionShape(pybullet.GEOM_BOX, halfExtents=FLOOR_HALF,
+                                           collisionFramePosition=(0.0, 0.0, -FLOOR_HALF[2]))
         floor_vis = (c.createVisualShape(pybullet.GEOM_BOX, halfExtents=(4.0, 4.0, 0.001),
                                          rgbaColor=palette.rgba(palette.FLOOR))
                      if self.visual else -1)
         floor = c.createMultiBody(0.0, floor_col, floor_vis, basePosition=(0.0, 0.0, FLOOR_Z))
+        self._statics = (table, floor)
         return {"table": table, "floor": floor}
 
     def _urdf(self, key: tuple, text_of) -> str:
@@ -108,7 +115,13 @@ class Simulator:
         path = self._urdf(("robot", gripper), lambda: robot_urdf(
             self.cfg.robot_scale, gripper=gripper, visual=self.visual))
         body = self.client.loadURDF(path, (0.0, 0.0, 0.0), useFixedBase=True)
-        return body, RobotJoints.of(self.client, body)
+        joints = RobotJoints.of(self.client, body)
+        # the base and the links welded to it cannot move, nor can the table: their contact
+        # changes nothing and would cost solver time on every step
+        for static in self._statics:
+            for link in joints.fixed:
+                self.client.setCollisionFilterPair(body, static, link, -1, 0)
+        return body, joints
 
     def load_object(self, name: str, colour: tuple[int, int, int],
                     position, orientation) -> int:
@@ -134,6 +147,21 @@ class Simulator:
             self.time += self.cfg.time_step
             if self.trace is not None and self._steps % self.trace_every == 0:
                 self.trace.capture(self)
+
+    def rest(self, bodies, max_steps: int, chunk: int = 12) -> int:
+        """Step until every body of `bodies` has been slower than `settle_speed` at two
+        checks `chunk` steps apart, or for `max_steps` steps; returns the steps taken.
+        Bodies at rest stay where they are, so waiting longer would measure the same."""
+        steps = still = 0
+        while steps < max_steps:
+            n = min(chunk, max_steps - steps)
+            self.step(n)
+            steps += n
+            still = still + 1 if max(self.speed(b) for b in bodies) < self.cfg.settle_speed \
+                else 0
+            if still >= 2:
+                break
+        return steps
 
     def pose(self, body: int) -> tuple[np.ndarray, np.ndarray]:
         """(3,) position in metres and (4,) quaternion (x, y, z, w) of a body's URDF frame
