@@ -8,6 +8,7 @@ here, so that a stage's output is its own one-line log; Python exceptions are un
 from __future__ import annotations
 
 import ctypes
+import functools
 import os
 import sys
 from collections.abc import Iterator
@@ -39,10 +40,21 @@ with quiet_c_output():
     from pybullet_utils.bullet_client import BulletClient  # noqa: E402
 
 
+class _Client(BulletClient):
+    """A BulletClient that binds each pybullet function to its client once: the base class
+    builds a new `functools.partial` on every attribute access, about 1,000 a trial."""
+
+    def __getattr__(self, name):
+        attribute = super().__getattr__(name)
+        if name != "disconnect" and isinstance(attribute, functools.partial):
+            self.__dict__[name] = attribute
+        return attribute
+
+
 def connect_direct() -> BulletClient:
     """A new pybullet client in DIRECT mode (no GUI), without the connection banner."""
     with quiet_c_output():
-        return BulletClient(connection_mode=pybullet.DIRECT)
+        return _Client(connection_mode=pybullet.DIRECT)
 
 
 __all__ = ["BulletClient", "connect_direct", "pybullet", "quiet_c_output"]
