@@ -85,22 +85,27 @@ class SimulateJob:
 @dataclass
 class TrialResult:
     """A trial's row (TRIALS_SCHEMA), its trace if it is a sample scene, and the process
-    time (core-seconds) spent building and settling the scene and acting on it."""
+    time (core-seconds) and physics steps spent building and settling the scene (every
+    attempt) and acting on it."""
 
     row: dict[str, Any]
     trace: Trace | None = None
     settle_s: float = 0.0
     act_s: float = 0.0
+    settle_steps: int = 0
+    act_steps: int = 0
 
 
 def run_trial(sim: Simulator, job: SimulateJob, scene_id: int) -> TrialResult:
     """Draw, settle and act on one scene in `sim`; the trial's row (TRIALS_SCHEMA)."""
     t0 = time.process_time()
+    s0 = sim.steps
     rng = scene_rng(job.seed, job.action, scene_id)
     scene = sample_scene(sim, job.action_cfg, rng)
     rel = relation(sim, scene.bodies["other"], scene.bodies["toy"], scene.other_name,
                    scene.toy_name)
     t1 = time.process_time()
+    s1 = sim.steps
     trace = Trace.start(sim, scene) if scene_id < job.trace_scenes else None
     sim.trace = trace
     sim.trace_every = job.trace_every
@@ -131,7 +136,7 @@ def run_trial(sim: Simulator, job: SimulateJob, scene_id: int) -> TrialResult:
         "other_displacement": outcome.other_displacement.tolist(),
         "failure": outcome.failure, "settle_attempts": scene.attempts,
     }
-    return TrialResult(row, trace, t1 - t0, t2 - t1)
+    return TrialResult(row, trace, t1 - t0, t2 - t1, s1 - s0, sim.steps - s1)
 
 
 def simulate_chunk(job: SimulateJob, scene_ids: list[int]) -> list[TrialResult]:
@@ -140,7 +145,7 @@ def simulate_chunk(job: SimulateJob, scene_ids: list[int]) -> list[TrialResult]:
         return [run_trial(sim, job, i) for i in scene_ids]
 
 
-# A trial takes about 0.1 s and a spawned worker about 0.5 s to start: fewer trials than this
+# A trial takes about 0.06 s and a spawned worker about 0.5 s to start: fewer trials than this
 # per worker run faster in this process.
 TRIALS_PER_WORKER = 8
 

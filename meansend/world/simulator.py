@@ -140,6 +140,11 @@ class Simulator:
         self.client.removeBody(body)
         self._com.pop(body, None)
 
+    @property
+    def steps(self) -> int:
+        """Physics steps taken in this Simulator so far."""
+        return self._steps
+
     def step(self, n: int = 1) -> None:
         for _ in range(n):
             self.client.stepSimulation()
