@@ -14,7 +14,14 @@ from meansend.artifacts import read_table, write_table
 from meansend.config.action import ACTION_SCHEMAS
 from meansend.config.simulate import SimulateConfig
 from meansend.relations import RELATIONS
-from meansend.simulate import TRIALS_SCHEMA, SimulateJob, report, simulate_trials, trials_table
+from meansend.simulate import (
+    TRIALS_SCHEMA,
+    SimulateJob,
+    report,
+    simulate_chunk,
+    simulate_trials,
+    trials_table,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -45,6 +52,16 @@ def test_parquet_is_byte_identical_for_one_and_two_workers(tmp_path, monkeypatch
         write_table(path, trials_table(results), params={"seed": 0})
         paths.append(path)
     assert paths[0].read_bytes() == paths[1].read_bytes()
+
+
+@pytest.mark.parametrize("action", ["lift", "rake-pull"])
+def test_a_trial_is_the_same_after_other_trials_as_alone(action) -> None:
+    """What a Simulator keeps between scenes (the home joints, the URDF files) changes no
+    trial: rows from one chunk equal rows each run in a fresh Simulator, in any order."""
+    ids = [2, 0, 1]
+    chunk = [r.row for r in simulate_chunk(job(action), ids)]
+    alone = [simulate_chunk(job(action), [i])[0].row for i in ids]
+    assert chunk == alone
 
 
 def test_report_counts_trials_and_successes_by_relation() -> None:
