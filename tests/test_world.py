@@ -77,9 +77,9 @@ def test_placing_the_arm_puts_the_tcp_at_the_pose_without_physics(sim) -> None:
     arm = Arm.load(sim, gripper=True)
     arm.reset_home()
     arm.hold()
-    steps = sim._steps
+    steps = sim.steps
     motion = arm.place((0.7, 0.2, 0.2), down(0.3))
-    assert sim._steps == steps  # no physics step
+    assert sim.steps == steps  # no physics step
     assert motion.error < 0.01 and not motion.arm_contact
     assert np.allclose(arm.tcp()[0], (0.7, 0.2, 0.2), atol=0.01)
     # the steps a driven move at arm_speed would have taken, for the trial's time budget
