@@ -21,6 +21,7 @@ from meansend.world.scene import Scene
 from meansend.world.simulator import Simulator
 
 SAFE_CLEARANCE = 0.15  # metres above the taller object for moves over the scene
+PLACE_CLEARANCE = 0.03  # metres above the taller object: where a placed approach ends
 WORK_SPEED = 0.4  # m/s for strokes in contact
 IK_MIN = 8  # steps: the least a motion may be given
 MOVE_MAX_STEPS = 900  # 3.75 s: the most one straight-line motion may take
@@ -118,7 +119,8 @@ class Trial:
         orn = down(yaw)
         above = (xy[0], xy[1], self.safe_z())
         home = self.arm.joint_positions()
-        transit = self.arm.place(above, orn)
+        hover = self.safe_z() - SAFE_CLEARANCE + PLACE_CLEARANCE
+        transit = self.arm.place((xy[0], xy[1], hover), orn)
         if transit.arm_contact:
             self.arm.reset_joints(home)
             self.move(above, orn)
