@@ -113,9 +113,10 @@ class Trial:
         """Over the scene at the safe height, then straight down to `z`; the tool pose there
         is the trial's recorded tool pose.
 
-        The first leg, from home high above the scene to the safe height, is a free-space
-        move: the arm is placed at its end (`Arm.place`) rather than driven there, unless
-        it would touch an object there; then, and for every other leg, it is driven."""
+        From home, high above the scene, down to PLACE_CLEARANCE above the taller object is
+        free space: the arm is placed there (`Arm.place`) rather than driven, unless it would
+        touch an object there; then it is driven the whole way, over the scene at the safe
+        height and down. The rest of the descent is driven."""
         orn = down(yaw)
         above = (xy[0], xy[1], self.safe_z())
         home = self.arm.joint_positions()
