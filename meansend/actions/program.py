@@ -21,6 +21,7 @@ from meansend.world.scene import Scene
 from meansend.world.simulator import Simulator
 
 SAFE_CLEARANCE = 0.15  # metres above the taller object for moves over the scene
+PLACE_CLEARANCE = 0.03  # metres above the taller object: where a placed approach ends
 WORK_SPEED = 0.4  # m/s for strokes in contact
 IK_MIN = 8  # steps: the least a motion may be given
 MOVE_MAX_STEPS = 900  # 3.75 s: the most one straight-line motion may take
@@ -110,9 +111,22 @@ class Trial:
 
     def approach(self, xy: np.ndarray, yaw: float, z: float) -> Motion:
         """Over the scene at the safe height, then straight down to `z`; the tool pose there
-        is the trial's recorded tool pose."""
+        is the trial's recorded tool pose.
+
+        From home, high above the scene, down to PLACE_CLEARANCE above the taller object is
+        free space: the arm is placed there (`Arm.place`) rather than driven, unless it would
+        touch an object there; then it is driven the whole way, over the scene at the safe
+        height and down. The rest of the descent is driven."""
         orn = down(yaw)
-        self.move((xy[0], xy[1], self.safe_z()), orn)
+        above = (xy[0], xy[1], self.safe_z())
+        home = self.arm.joint_positions()
+        hover = self.safe_z() - SAFE_CLEARANCE + PLACE_CLEARANCE
+        transit = self.arm.place((xy[0], xy[1], hover), orn)
+        if transit.arm_contact:
+            self.arm.reset_joints(home)
+            self.move(above, orn)
+        else:
+            self.motions.append(transit)
         motion = self.move((xy[0], xy[1], z), orn, speed=self.sim.cfg.descend_speed)
         self.tool_pose = self.arm.tcp()
         return motion
@@ -129,8 +143,13 @@ class Trial:
         """Raise the held object straight up by `height` metres at work speed, let the scene
         rest `wait_steps` steps, and return how far the toy rose (metres) since the start."""
         self.rise(height, WORK_SPEED)
-        self.arm.wait(wait_steps)
+        self.rest(wait_steps)
         return float(self.sim.pose(self.toy)[0][2] - self.scene.toy_position[2])
+
+    def rest(self, max_steps: int) -> None:
+        """Let the world run after the motion, before the outcome is measured: `max_steps`
+        steps, or fewer once both objects are at rest (`Simulator.rest`)."""
+        self.sim.rest((self.other, self.toy), max_steps)
 
     def retreat(self, dz: float = 0.1) -> None:
         """Straight up by `dz` metres from where the tool is."""
