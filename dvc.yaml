@@ -16,16 +16,21 @@ stages:
   evaluate:
     cmd: >-
       python stages/evaluate.py
-      --curves ${paths.reports}/train
+      --curves ${paths.train}
       --metrics ${paths.reports}/evaluate/metrics.json
+      --unseen ${paths.reports}/evaluate/unseen.json
+      --claims ${paths.reports}/evaluate/claims.json
       --plot ${paths.reports}/evaluate/curves.csv
       --figure ${paths.figures}/learning_curves.png
+      --reliability ${paths.figures}/reliability.png
+      --unseen-figure ${paths.figures}/unseen.png
     deps:
       - stages/evaluate.py
       - meansend/learning
       - meansend/config/learning.py
-      - ${paths.reports}/train
+      - ${paths.train}
     params:
+      - seed
       - evaluate
       - train.spaces
     plots:
@@ -36,8 +41,18 @@ stages:
           template: meansend/learning/learning_curves.vega.json
       - ${paths.figures}/learning_curves.png:
           cache: false
+      - ${paths.figures}/reliability.png:
+          cache: false
+      - ${paths.figures}/unseen.png:
+          cache: false
     metrics:
       - ${paths.reports}/evaluate/metrics.json:
+          cache: false
+      - ${paths.reports}/evaluate/unseen.json:
+          cache: false
+    outs:
+      # verdicts (strings) and lists of tests: not numbers `dvc metrics` can show
+      - ${paths.reports}/evaluate/claims.json:
           cache: false
 
   correlate:

@@ -255,12 +255,22 @@ featurize:
 balance:
   test_fraction: 0.25
   caliper: 0.0
+  unseen_objects:
+  - pot
+  - duck
+  - fence
+  - L-hook
 train:
   spaces:
   - pca
   - 1d
   - 2d
   - 3d
+  - hist1d
+  - hist2d
+  - hist3d
+  - distance
+  - relation
   min_size: 10
   max_size: 3000
   sizes: 6
@@ -270,6 +280,9 @@ train:
     n_estimators: 50
 evaluate:
   ci: 0.95
+  bootstrap: 1000
+  margin: 0.02
+  ece_bins: 10
 correlate:
   space: 1d
   threshold: 0.5

@@ -1,13 +1,13 @@
-"""Stage `balance`: balance one action's scenes by COG distance, then split off a test set."""
+"""Stage `balance`: set apart unseen-object scenes, split off a test set, balance by COG distance."""
 
 from __future__ import annotations
 
 import argparse
 import logging
 
-from meansend.artifacts import write_json, write_table
+from meansend.artifacts import read_table, write_json, write_table
 from meansend.config import load_params, section_hash_input
-from meansend.learning.balance import balance
+from meansend.learning.balance import OBJECTS_SCHEMA, balance, unseen_mask
 from meansend.learning.spaces import read_features
 from meansend.stage import run_stage, stage_parser
 
@@ -18,22 +18,28 @@ def main(args: argparse.Namespace) -> None:
     cfg = load_params(args.params)
     cfg.action(args.action)
     features = read_features(args.features)
+    objects = read_table(args.trials, OBJECTS_SCHEMA).select(OBJECTS_SCHEMA.names)
+    unseen = unseen_mask(objects, features.scene_id, cfg.balance.unseen_objects, args.trials)
     result = balance(features.scene_id, features.success, features.cog_distance,
                      action=args.action, seed=cfg.seed, test_fraction=cfg.balance.test_fraction,
-                     caliper=cfg.balance.caliper)
+                     caliper=cfg.balance.caliper, unseen=unseen)
     params = section_hash_input(cfg, "seed", "balance")
     write_table(args.out, result.table(), params=params, metadata={"meansend.action": args.action})
-    write_json(args.report, {"action": args.action, **result.report})
+    write_json(args.report, {"action": args.action,
+                             "unseen_objects": list(cfg.balance.unseen_objects), **result.report})
     r = result.report
-    log.info("%s: read %d scenes (%d successes), kept %d (train %d, test %d); "
-             "KS of COG distance %.3f before, %.3f after", args.action, r["available"],
-             r["available_positives"], r["train"] + r["test"], r["train"], r["test"],
+    log.info("%s: read %d scenes (%d successes, %d with an unseen object), kept %d (train %d, "
+             "test %d, unseen %d); KS of COG distance %.3f before, %.3f after", args.action,
+             r["available"], r["available_positives"], r["available_unseen"],
+             r["train"] + r["test"] + r["unseen"], r["train"], r["test"], r["unseen"],
              r["ks_before"], r["ks_after"])
 
 
 def parser() -> argparse.ArgumentParser:
     p = stage_parser(__doc__)
     p.add_argument("--features", required=True, help="data/featurize/<a>/features.parquet")
+    p.add_argument("--trials", required=True,
+                   help="data/simulate/<a>/trials.parquet (which objects each scene holds)")
     p.add_argument("--out", required=True, help="data/balance/<a>/split.parquet")
     p.add_argument("--report", required=True, help="reports/balance/<a>.json")
     return p

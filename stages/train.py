@@ -15,8 +15,14 @@ def main(args: argparse.Namespace) -> None:
     # and should not each pay for rerun and the rest (see meansend.parallel).
     from meansend.artifacts import read_table, write_table, write_text
     from meansend.config import load_params, section_hash_input
-    from meansend.learning.balance import SPLIT_SCHEMA
-    from meansend.learning.curves import CurveData, curve_csv, learning_curves, plan_fits
+    from meansend.learning.balance import SPLIT_SCHEMA, split_rows
+    from meansend.learning.curves import (
+        CurveData,
+        curve_csv,
+        curve_predictions_table,
+        learning_curves,
+        plan_fits,
+    )
     from meansend.learning.models import fit_final, predictions_table, save_models
     from meansend.learning.spaces import read_features
     from meansend.recording.predictions import log_sample_predictions
@@ -26,23 +32,22 @@ def main(args: argparse.Namespace) -> None:
     train = cfg.train
     features = read_features(args.features)
     split = read_table(args.split, SPLIT_SCHEMA)
-    rows = features.rows_of(split.column("scene_id").to_numpy(), args.split)
-    is_test = split.column("split").to_numpy(zero_copy_only=False) == "test"
-    pool, test = rows[~is_test], rows[is_test]
+    parts = split_rows(split, features.rows_of, args.split)
+    pool, test = parts.pool, parts.test  # never the unseen scenes: they test generalisation
 
-    data = CurveData(pool={s: features.matrix(s, pool) for s in train.spaces},
-                     test={s: features.matrix(s, test) for s in train.spaces},
-                     pool_label=features.success[pool], test_label=features.success[test])
+    data = CurveData.from_features(features, train.spaces, pool, test, parts.unseen)
     fits = plan_fits(data.pool_label, train.spaces, action=args.action, seed=cfg.seed,
                      min_size=train.min_size, max_size=train.max_size, sizes=train.sizes,
                      repeats=train.repeats)
     curve = learning_curves(data, fits, train.estimator, workers=args.workers)
     write_text(args.curve, curve_csv(curve))
+    params = section_hash_input(cfg, "seed", "train")
+    write_table(args.curve_predictions, curve_predictions_table(curve, data), params=params,
+                metadata={"meansend.action": args.action})
 
     models = fit_final(features, pool, train.spaces, train.estimator, action=args.action,
                        seed=cfg.seed)
     save_models(args.models, models, train.spaces, train.estimator, len(pool), features)
-    params = section_hash_input(cfg, "seed", "train")
     write_table(args.predictions, predictions_table(features, test, models, train.spaces),
                 params=params, metadata={"meansend.action": args.action})
     logged = log_sample_predictions(args.rerun, args.action, features, models, split,
@@ -58,6 +63,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--features", required=True, help="data/featurize/<a>/features.parquet")
     p.add_argument("--split", required=True, help="data/balance/<a>/split.parquet")
     p.add_argument("--curve", required=True, help="reports/train/<a>/curve.csv")
+    p.add_argument("--curve-predictions", required=True,
+                   help="data/train/<a>/curve_predictions.parquet (every fit's test probabilities)")
     p.add_argument("--models", required=True, help="models/<a> (a folder)")
     p.add_argument("--predictions", required=True, help="data/train/<a>/predictions.parquet")
     p.add_argument("--rerun", required=True, help="reports/rerun/train/<a> (a folder)")

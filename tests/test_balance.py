@@ -5,21 +5,27 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pyarrow as pa
 import pytest
 from stage_scripts import load_stage
 
 from meansend.artifacts import read_json, read_table, write_table
+from meansend.errors import ArtifactError, ConfigError
 from meansend.learning.balance import (
+    OBJECTS_SCHEMA,
     SPLIT_SCHEMA,
     balance,
     ks,
     match_by_distance,
+    split_rows,
     stratified_test_mask,
+    unseen_mask,
 )
 from meansend.learning.synthetic import synthetic_features
 
 ROOT = Path(__file__).resolve().parents[1]
-REPORT_KEYS = {"action", "available", "available_positives", "available_negatives",
+REPORT_KEYS = {"action", "unseen_objects", "available", "available_seen", "available_unseen",
+               "unseen", "available_positives", "available_negatives",
                "dropped_nonfinite_distance", "positives", "negatives", "train", "test",
                "matched_outcome", "caliper", "ks_before", "ks_pvalue_before", "ks_after",
                "ks_pvalue_after", "note"}
@@ -110,19 +116,75 @@ def test_ks_is_nan_without_both_outcomes():
     assert np.isnan(ks(np.ones(5, bool), np.arange(5.0))[0])
 
 
+def objects_table(n: int) -> pa.Table:
+    """Scene i holds `plate` (or, every fifth scene, the unseen `pot`) and a toy: `die`, or
+    every seventh scene the unseen `duck`."""
+    return pa.table({"scene_id": pa.array(range(n), pa.int64()),
+                     "other_name": ["pot" if i % 5 == 0 else "plate" for i in range(n)],
+                     "toy_name": ["duck" if i % 7 == 0 else "die" for i in range(n)]},
+                    schema=OBJECTS_SCHEMA)
+
+
+def test_scenes_with_an_unseen_object_are_only_in_the_unseen_part():
+    ids, success, distance = mixed_scenes(300, 600)
+    unseen = unseen_mask(objects_table(len(ids)), ids, ["pot", "duck"], "trials")
+    assert unseen.sum() == len({i for i in range(len(ids)) if i % 5 == 0 or i % 7 == 0})
+    result = balance(ids, success, distance, action="lift", seed=0, test_fraction=0.25,
+                     unseen=unseen)
+    held = set(ids[unseen].tolist())
+    part = dict(zip(result.scene_id.tolist(), result.split.tolist(), strict=True))
+    assert {i for i, p in part.items() if p == "unseen"} <= held
+    assert not held & {i for i, p in part.items() if p != "unseen"}
+    for name in ("train", "test", "unseen"):
+        kept = np.isin(ids, [i for i, p in part.items() if p == name])
+        assert success[kept].sum() == (~success[kept]).sum() > 0
+    assert result.report["available_unseen"] == int(unseen.sum())
+    assert result.report["unseen"] == sum(p == "unseen" for p in part.values())
+    with pytest.raises(ArtifactError, match="trials: scene ids \\[900"):
+        unseen_mask(objects_table(len(ids)), np.append(ids, 900), ["pot"], "trials")
+
+
+def test_split_rows_keep_the_unseen_scenes_out_of_the_pool():
+    features = synthetic_features("lift", 40)
+    from meansend.learning.spaces import features_from_table
+
+    fs = features_from_table(features)
+    result = balance(fs.scene_id, fs.success, fs.cog_distance, action="lift", seed=0,
+                     test_fraction=0.25, unseen=fs.scene_id % 3 == 0)
+    rows = split_rows(result.table(), fs.rows_of, "split")
+    assert not np.any(fs.scene_id[rows.pool] % 3 == 0)
+    assert np.all(fs.scene_id[rows.unseen] % 3 == 0) and len(rows.unseen)
+    bad = pa.table({"scene_id": pa.array([0], pa.int64()), "split": ["validation"]},
+                   schema=SPLIT_SCHEMA)
+    with pytest.raises(ArtifactError, match="split: unknown split 'validation'"):
+        split_rows(bad, fs.rows_of, "split")
+
+
+def test_an_unknown_unseen_object_is_a_config_error_naming_it():
+    from meansend.config.learning import BalanceConfig
+
+    with pytest.raises(ConfigError, match="unseen_objects\\[1\\]: unknown object 'dragon'"):
+        BalanceConfig(unseen_objects=["pot", "dragon"])
+    with pytest.raises(ConfigError, match="must not repeat"):
+        BalanceConfig(unseen_objects=["pot", "pot"])
+
+
 def test_balance_stage_writes_the_split_and_the_report(tmp_path, tiny_params):
     features = tmp_path / "features.parquet"
     write_table(features, synthetic_features("lift", 80), params={})
+    trials = tmp_path / "trials.parquet"
+    write_table(trials, objects_table(80), params={})
     out, report = tmp_path / "split.parquet", tmp_path / "lift.json"
     stage = load_stage("balance")
     argv = ["--params", str(tiny_params), "--action", "lift", "--features", str(features),
-            "--out", str(out), "--report", str(report), "--workers", "1"]
+            "--trials", str(trials), "--out", str(out), "--report", str(report),
+            "--workers", "1"]
     stage.run_stage(stage.main, stage.parser(), argv)
     split = read_table(out, SPLIT_SCHEMA)
     body = read_json(report)
     assert set(body) == REPORT_KEYS
-    assert body["train"] + body["test"] == len(split) > 0
-    assert set(split.column("split").to_pylist()) == {"train", "test"}
+    assert body["train"] + body["test"] + body["unseen"] == len(split) > 0
+    assert set(split.column("split").to_pylist()) == {"train", "test", "unseen"}
     first = out.read_bytes()
     stage.run_stage(stage.main, stage.parser(), argv)
     assert out.read_bytes() == first
@@ -133,7 +195,8 @@ def test_balance_stage_names_a_missing_features_file(tmp_path, tiny_params, caps
     with pytest.raises(SystemExit) as exit_:
         stage.run_stage(stage.main, stage.parser(), [
             "--params", str(tiny_params), "--action", "lift",
-            "--features", str(tmp_path / "nope.parquet"), "--out", str(tmp_path / "s.parquet"),
+            "--features", str(tmp_path / "nope.parquet"), "--trials", str(tmp_path / "t.parquet"),
+            "--out", str(tmp_path / "s.parquet"),
             "--report", str(tmp_path / "r.json")])
     assert exit_.value.code == 2
     assert "nope.parquet" in capsys.readouterr().err

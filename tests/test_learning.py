@@ -13,18 +13,12 @@ import pytest
 from sklearn.metrics import brier_score_loss, roc_auc_score
 from stage_scripts import load_stage
 
-from meansend.artifacts import write_json, write_table, write_text
+from meansend.artifacts import write_json, write_table
 from meansend.config.featurize import FeaturizeConfig
 from meansend.errors import ArtifactError
 from meansend.features import features_schema
 from meansend.learning.correlate import CSV_COLUMNS
-from meansend.learning.curves import curve_csv
-from meansend.learning.evaluate import (
-    METRICS,
-    PLOT_COLUMNS,
-    action_metrics,
-    read_curve_csv,
-)
+from meansend.learning.evaluate import PLOT_COLUMNS
 from meansend.learning.metrics import interval, learning_auc, n_to_fraction, phi, score
 from meansend.learning.models import PREDICTIONS_SCHEMA
 from meansend.learning.spaces import RELATIONS, SPACES, read_features
@@ -78,48 +72,19 @@ def test_phi_of_a_known_table():
     assert math.isnan(phi(x, np.zeros(10, bool)))
 
 
-def curve_rows(spaces_accuracy: dict[str, list[list[float]]], sizes: list[int]) -> list[dict]:
-    rows = []
-    for space, per_size in spaces_accuracy.items():
-        for n, values in zip(sizes, per_size, strict=True):
-            for repeat, a in enumerate(values):
-                rows.append({"n_train": n, "space": space, "repeat": repeat, "accuracy": a,
-                             "balanced_accuracy": a, "roc_auc": a, "brier": 1 - a})
-    return rows
-
-
-def test_action_metrics_of_a_known_curve():
-    rows = curve_rows({"pca": [[0.5, 0.5], [0.6, 0.6], [0.7, 0.7]],
-                       "2d": [[0.6, 0.8], [0.8, 0.9], [0.9, 0.9]]}, [10, 30, 90])
-    metrics = action_metrics(rows, ["pca", "2d", "3d"], 0.95)
-    assert set(metrics) == {"pca", "2d", "3d"}
-    assert all(set(m) == set(METRICS) for m in metrics.values())
-    assert metrics["2d"]["accuracy"] == 0.9 and metrics["2d"]["accuracy_ci95"] == [0.9, 0.9]
-    assert metrics["pca"]["learning_auc"] == pytest.approx(0.6)
-    assert metrics["2d"]["learning_auc"] == pytest.approx((0.7 + 0.85 + 0.9) / 3)
-    assert metrics["2d"]["n_to_90"] == 30 and metrics["pca"]["n_to_90"] is None  # 0.81
-    assert metrics["2d"]["brier"] == pytest.approx(0.1)
-    assert math.isnan(metrics["3d"]["accuracy"]) and metrics["3d"]["n_to_90"] is None
-
-
-def test_curve_csv_round_trips(tmp_path):
-    rows = curve_rows({"1d": [[0.25, 0.5]]}, [10])
-    rows[0]["roc_auc"] = math.nan
-    path = tmp_path / "curve.csv"
-    write_text(path, curve_csv(rows))
-    back = read_curve_csv(path)
-    assert math.isnan(back[0]["roc_auc"]) and back[1]["accuracy"] == 0.5
-    write_text(path, "n,space\n1,pca\n")
-    with pytest.raises(ArtifactError, match="curve.csv"):
-        read_curve_csv(path)
-
-
 def test_features_of_featurize_schema_are_read_whatever_its_bin_counts(tmp_path):
     path = tmp_path / "features.parquet"
     write_table(path, synthetic_features("lift", 12), params={})
     features = read_features(path)
-    assert [features.dimension(s) for s in SPACES] == [18, 318, 243, 1018]
+    assert [features.dimension(s) for s in SPACES] == [18, 318, 243, 1018, 300, 225, 1000, 1, 4]
     assert features.matrix("2d").dtype == np.float64
+    assert np.array_equal(features.matrix("distance")[:, 0], features.cog_distance)
+    onehot = features.matrix("relation")
+    assert np.all(onehot.sum(axis=1) == 1)
+    assert [RELATIONS[i] for i in onehot.argmax(axis=1)] == features.relation.tolist()
+    assert np.array_equal(features.matrix("3d", np.array([2, 0])),
+                          np.concatenate([features.matrix("pca"), features.matrix("hist3d")],
+                                         axis=1)[[2, 0]])
     coarse = features_schema(FeaturizeConfig(bins_1d=20, bins_2d=5, bins_3d=4))
     table = pa.table({f.name: pa.array([], f.type) for f in coarse}, schema=coarse)
     write_table(path, table, params={})
@@ -132,9 +97,8 @@ def test_features_of_featurize_schema_are_read_whatever_its_bin_counts(tmp_path)
         read_features(path)
 
 
-def write_action(root: Path, action: str, rows: list[dict], n: int) -> None:
-    """A curve.csv, features and test predictions for one action under `root`."""
-    write_text(root / "train" / action / "curve.csv", curve_csv(rows))
+def write_action(root: Path, action: str, n: int) -> None:
+    """Features and test predictions for one action under `root`."""
     table = synthetic_features(action, n)
     write_table(root / "featurize" / action / "features.parquet", table, params={})
     ids = table.column("scene_id").to_pylist()
@@ -150,30 +114,11 @@ def write_action(root: Path, action: str, rows: list[dict], n: int) -> None:
         params={})
 
 
-def test_evaluate_and_correlate_write_the_exact_formats(tmp_path, tiny_params):
-    rows = curve_rows({s: [[0.55, 0.65], [0.7, 0.8]] for s in SPACES}, [10, 40])
-    write_action(tmp_path, "lift", rows, 40)
-    write_action(tmp_path, "take", [], 8)  # no curve: too few balanced scenes
+def test_correlate_writes_the_exact_formats(tmp_path, tiny_params):
+    write_action(tmp_path, "lift", 40)
+    write_action(tmp_path, "take", 8)
     out = {k: tmp_path / "out" / v for k, v in (
-        ("metrics", "metrics.json"), ("plot", "curves.csv"), ("figure", "curves.png"),
         ("phi", "phi.json"), ("csv", "phi.csv"), ("relations", "relations.png"))}
-    evaluate = load_stage("evaluate")
-    evaluate.run_stage(evaluate.main, evaluate.parser(), [
-        "--params", str(tiny_params), "--actions", "lift", "take",
-        "--curves", str(tmp_path / "train"), "--metrics", str(out["metrics"]),
-        "--plot", str(out["plot"]), "--figure", str(out["figure"])])
-    metrics = json.loads(out["metrics"].read_text())
-    assert list(metrics) == ["lift", "take"]
-    assert all(set(m) == set(SPACES) for m in metrics.values())
-    assert all(set(v) == set(METRICS) for m in metrics.values() for v in m.values())
-    assert metrics["lift"]["2d"]["accuracy"] == 0.75
-    assert metrics["take"]["pca"] == {"accuracy": None, "accuracy_ci95": [None, None],
-                                      "roc_auc": None, "brier": None, "learning_auc": None,
-                                      "n_to_90": None}
-    plot = out["plot"].read_text().splitlines()
-    assert plot[0] == ",".join(PLOT_COLUMNS) and len(plot) == 1 + 2 * len(SPACES)
-    assert out["figure"].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-
     correlate = load_stage("correlate")
     correlate.run_stage(correlate.main, correlate.parser(), [
         "--params", str(tiny_params), "--actions", "lift", "take",
@@ -201,13 +146,3 @@ def test_the_dvc_plot_template_draws_the_plot_columns():
     assert "<DVC_METRIC_X>" in text and "<DVC_METRIC_Y>" in text
     fields = set(re.findall(r'"field": "([a-z_]+)"', text))
     assert fields <= set(PLOT_COLUMNS) | {"rev"}
-
-
-def test_evaluate_names_a_missing_curve_file(tmp_path, tiny_params, capsys):
-    evaluate = load_stage("evaluate")
-    with pytest.raises(SystemExit):
-        evaluate.run_stage(evaluate.main, evaluate.parser(), [
-            "--params", str(tiny_params), "--actions", "pull", "--curves", str(tmp_path),
-            "--metrics", str(tmp_path / "m.json"), "--plot", str(tmp_path / "c.csv"),
-            "--figure", str(tmp_path / "f.png")])
-    assert "pull/curve.csv: no such file" in capsys.readouterr().err

@@ -16,6 +16,7 @@ from meansend.errors import ConfigError
 from meansend.learning.balance import SPLIT_SCHEMA, Balanced, balance
 from meansend.learning.curves import (
     CURVE_COLUMNS,
+    CURVE_PREDICTIONS_SCHEMA,
     FITS_PER_WORKER,
     CurveData,
     learning_curves,
@@ -84,9 +85,11 @@ def test_learning_curves_do_not_depend_on_the_number_of_workers():
     assert len(fits) >= 2 * FITS_PER_WORKER  # so that two workers are really spawned
     one = learning_curves(data, fits, FOREST, workers=1)
     two = learning_curves(data, fits, FOREST, workers=2)
-    assert one == two
-    assert [tuple(r) for r in one] == [CURVE_COLUMNS] * len(one)
-    assert all(0 <= r["accuracy"] <= 1 and 0 <= r["brier"] <= 1 for r in one)
+    assert [(r.space, r.n_train, r.repeat, r.scores) for r in one] == \
+        [(r.space, r.n_train, r.repeat, r.scores) for r in two]
+    assert all(np.array_equal(a.test_probability, b.test_probability)
+               for a, b in zip(one, two, strict=True))
+    assert all(0 <= r.scores["accuracy"] <= 1 and 0 <= r.scores["brier"] <= 1 for r in one)
 
 
 def test_the_estimator_comes_from_config_with_its_random_state():
@@ -114,7 +117,9 @@ def test_a_bad_estimator_is_a_config_error_naming_the_key(config, message):
 def run_train(tmp_path: Path, params: Path, split: Balanced, features_path: Path):
     split_path = tmp_path / "split.parquet"
     write_table(split_path, split.table(), params={})
-    out = {"curve": tmp_path / "curve.csv", "models": tmp_path / "models",
+    out = {"curve": tmp_path / "curve.csv",
+           "curve-predictions": tmp_path / "curve_predictions.parquet",
+           "models": tmp_path / "models",
            "predictions": tmp_path / "predictions.parquet", "rerun": tmp_path / "rerun"}
     stage = load_stage("train")
     stage.run_stage(stage.main, stage.parser(), [
@@ -130,10 +135,18 @@ def test_train_stage_writes_curves_models_predictions_and_recordings(tmp_path, t
     write_table(features_path, table, params={})
     features = features_from_table(table)
     split = balance(features.scene_id, features.success, features.cog_distance, action="lift",
-                    seed=0, test_fraction=0.25)
+                    seed=0, test_fraction=0.25, unseen=features.scene_id % 4 == 0)
     out = run_train(tmp_path, tiny_params, split, features_path)
     header, *lines = out["curve"].read_text().splitlines()
     assert tuple(header.split(",")) == CURVE_COLUMNS and lines
+    curve = read_table(out["curve-predictions"], CURVE_PREDICTIONS_SCHEMA)
+    parts = dict(zip(split.scene_id.tolist(), split.split.tolist(), strict=True))
+    seen = {p: {i for i, q in parts.items() if q == p} for p in ("train", "test", "unseen")}
+    part_of = curve.column("part").to_pylist()
+    ids = curve.column("scene_id").to_pylist()
+    assert {i for i, p in zip(ids, part_of, strict=True) if p == "test"} == seen["test"]
+    assert {i for i, p in zip(ids, part_of, strict=True) if p == "unseen"} == seen["unseen"]
+    assert len(seen["unseen"]) > 0
     manifest = json.loads((out["models"] / "manifest.json").read_text())
     assert set(manifest) == set(SPACES)
     assert all(m["fitted"] and (out["models"] / m["file"]).is_file() for m in manifest.values())
@@ -166,5 +179,6 @@ def test_train_stage_handles_an_empty_split(tmp_path, tiny_params):
     manifest = json.loads((out["models"] / "manifest.json").read_text())
     assert not any(m["fitted"] for m in manifest.values())
     assert len(read_table(out["predictions"], PREDICTIONS_SCHEMA)) == 0
+    assert len(read_table(out["curve-predictions"], CURVE_PREDICTIONS_SCHEMA)) == 0
     assert (out["rerun"] / "scene-0.rrd").is_file()
     assert read_table(tmp_path / "split.parquet", SPLIT_SCHEMA).num_rows == 0

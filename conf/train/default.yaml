@@ -1,5 +1,5 @@
 # Learning curves per state space (DESIGN section 7).
-spaces: [pca, 1d, 2d, 3d]
+spaces: [pca, 1d, 2d, 3d, hist1d, hist2d, hist3d, distance, relation]
 min_size: 10
 max_size: 3000   # training sizes are log-spaced from min_size to this, as the training pool allows
 sizes: 6         # log-spaced sizes (the last is the whole pool when it is below max_size)

@@ -7,17 +7,28 @@ from typing import Any
 
 from meansend.config.checks import require
 
-SPACES = ("pca", "1d", "2d", "3d")
+# The state spaces of meansend.learning.spaces (a test checks that the two agree).
+SPACES = ("pca", "1d", "2d", "3d", "hist1d", "hist2d", "hist3d", "distance", "relation")
+# One object of each category held out (see conf/balance/default.yaml for why these).
+UNSEEN_OBJECTS = ("pot", "duck", "fence", "L-hook")
 
 
 @dataclass
 class BalanceConfig:
     test_fraction: float = 0.25
     caliper: float = 0.0
+    unseen_objects: list[str] = field(default_factory=lambda: list(UNSEEN_OBJECTS))
 
     def __post_init__(self) -> None:
         require(0 < self.test_fraction < 1, "test_fraction", "must be in (0, 1)")
         require(self.caliper >= 0, "caliper", f"must be >= 0 metres, got {self.caliper!r}")
+        from meansend.world.objects import OBJECTS  # the 29 names; imported only to check
+
+        for i, name in enumerate(self.unseen_objects):
+            require(name in OBJECTS, f"unseen_objects[{i}]",
+                    f"unknown object {name!r} (known: {', '.join(OBJECTS)})")
+        require(len(set(self.unseen_objects)) == len(self.unseen_objects), "unseen_objects",
+                "must not repeat an object")
 
 
 @dataclass
@@ -44,9 +55,15 @@ class TrainConfig:
 @dataclass
 class EvaluateConfig:
     ci: float = 0.95
+    bootstrap: int = 1000
+    margin: float = 0.02
+    ece_bins: int = 10
 
     def __post_init__(self) -> None:
         require(0 < self.ci < 1, "ci", f"must be in (0, 1), got {self.ci!r}")
+        require(self.bootstrap >= 100, "bootstrap", f"must be >= 100, got {self.bootstrap!r}")
+        require(0 < self.margin < 0.5, "margin", f"must be in (0, 0.5), got {self.margin!r}")
+        require(self.ece_bins >= 2, "ece_bins", f"must be >= 2, got {self.ece_bins!r}")
 
 
 @dataclass

@@ -1,11 +1,15 @@
 """Balance by COG distance, and the held-out test split (DESIGN section 7).
 
-The test split is drawn first, stratified by outcome, so that no decision about the
-training pool looks at a test scene. Each part is then balanced on its own: every scene of
-its rarer outcome is kept, and as many scenes of the commoner outcome are drawn, without
-replacement, each the nearest in COG distance to one kept scene (visited in random order).
-The two outcomes then have about the same distance distribution, so a classifier cannot
-predict the outcome from the distance between the objects alone.
+Scenes that hold an unseen object (`balance.unseen_objects`, a fixed partition of the 29
+objects) are set apart first: they form the `unseen` part, a second test set that measures
+generalisation to objects no training scene holds. Of the other (seen) scenes, the test split
+is drawn next, stratified by outcome, so that no decision about the training pool looks at
+a test scene; the rest is the training pool. Each of the three parts is then balanced on its
+own: every scene of its rarer outcome is kept, and as many scenes of the commoner outcome
+are drawn, without replacement, each the nearest in COG distance to one kept scene (visited
+in random order). The two outcomes then have about the same distance distribution, so a
+classifier cannot predict the outcome from the distance between the objects alone (as far
+as the distributions can be matched: the report gives the KS statistic before and after).
 """
 
 from __future__ import annotations
@@ -20,13 +24,21 @@ import numpy as np
 import pyarrow as pa
 from scipy.stats import ks_2samp
 
+from meansend.errors import ArtifactError
 from meansend.learning.seeds import learning_rng
 
 log = logging.getLogger(__name__)
 
 SPLIT_SCHEMA = pa.schema([
     pa.field("scene_id", pa.int64(), nullable=False),
-    pa.field("split", pa.string(), nullable=False),  # "train" or "test"
+    pa.field("split", pa.string(), nullable=False),  # one of PARTS
+])
+PARTS = ("train", "test", "unseen")
+# The columns of `meansend.simulate.TRIALS_SCHEMA` that balance reads: which objects a scene holds.
+OBJECTS_SCHEMA = pa.schema([
+    pa.field("scene_id", pa.int64(), nullable=False),
+    pa.field("other_name", pa.string(), nullable=False),
+    pa.field("toy_name", pa.string(), nullable=False),
 ])
 
 
@@ -119,19 +131,46 @@ def ks(success: np.ndarray, distance: np.ndarray) -> tuple[float, float]:
     return float(result.statistic), float(result.pvalue)
 
 
+def unseen_mask(objects: pa.Table, scene_id: np.ndarray, unseen_objects: list[str],
+                source: str) -> np.ndarray:
+    """(N,) bool, True where scene `scene_id[i]` holds an object of `unseen_objects`.
+
+    `objects` has the OBJECTS_SCHEMA columns (simulate's trials); a scene id missing from
+    it is an ArtifactError naming `source`.
+    """
+    ids = objects.column("scene_id").to_numpy().astype(np.int64)
+    names = [np.asarray(objects.column(c).to_pylist(), dtype=object)
+             for c in ("other_name", "toy_name")]
+    held = np.isin(names[0], list(unseen_objects)) | np.isin(names[1], list(unseen_objects))
+    order = np.argsort(ids, kind="stable")
+    index = np.clip(np.searchsorted(ids[order], scene_id), 0, max(len(ids) - 1, 0))
+    found = (ids[order][index] == scene_id) if len(ids) else np.zeros(len(scene_id), bool)
+    if not np.all(found):
+        raise ArtifactError(f"{source}: scene ids {scene_id[~found][:3].tolist()} of the "
+                            "features are not in the trials")
+    return held[order][index]
+
+
 def balance(scene_id: np.ndarray, success: np.ndarray, distance: np.ndarray, *, action: str,
-            seed: int, test_fraction: float, caliper: float = 0.0) -> Balanced:
+            seed: int, test_fraction: float, caliper: float = 0.0,
+            unseen: np.ndarray | None = None) -> Balanced:
     """Balance one action's scenes and split them; see the module docstring.
 
     scene_id (N,) int64, success (N,) bool, distance (N,) float64 metres between the
-    perceived centroids. Scenes with a non-finite distance are left out and counted.
-    `caliper` (metres, 0 for none) bounds the distance between matched scenes.
+    perceived centroids; unseen (N,) bool, True for a scene with an unseen object (None:
+    none). Scenes with a non-finite distance are left out and counted. `caliper` (metres,
+    0 for none) bounds the distance between matched scenes.
     """
     finite = np.isfinite(distance)
     ids, outcome, dist = scene_id[finite], success[finite], distance[finite]
-    test = stratified_test_mask(outcome, test_fraction, learning_rng(seed, action, "split"))
+    held_out = np.zeros(len(ids), bool) if unseen is None else np.asarray(unseen, bool)[finite]
+    seen = np.flatnonzero(~held_out)
+    test = np.zeros(len(ids), bool)
+    test[seen] = stratified_test_mask(outcome[seen], test_fraction,
+                                      learning_rng(seed, action, "split"))
     kept, parts = [], []
-    for index, (name, in_part) in enumerate((("train", ~test), ("test", test))):
+    for index, (name, in_part) in enumerate((("train", ~test & ~held_out), ("test", test),
+                                             ("unseen", held_out))):
         rows = np.flatnonzero(in_part)
         chosen = rows[balance_part(outcome[rows], dist[rows],
                                    learning_rng(seed, action, "balance", index), caliper)]
@@ -141,8 +180,10 @@ def balance(scene_id: np.ndarray, success: np.ndarray, distance: np.ndarray, *, 
     order = np.argsort(ids[rows], kind="stable")
     rows, split = rows[order], split[order]
 
-    n_pos, n_neg = int(outcome.sum()), int((~outcome).sum())
-    before, after = ks(outcome, dist), ks(outcome[rows], dist[rows])
+    n_pos, n_neg = int(outcome[seen].sum()), int((~outcome[seen]).sum())
+    in_seen = split != "unseen"
+    before = ks(outcome[seen], dist[seen])
+    after = ks(outcome[rows[in_seen]], dist[rows[in_seen]])
     notes = []
     if (~finite).any():
         notes.append(f"{int((~finite).sum())} scenes without a finite COG distance left out")
@@ -151,11 +192,18 @@ def balance(scene_id: np.ndarray, success: np.ndarray, distance: np.ndarray, *, 
                      % ("no successes" if n_pos == 0 else "no failures"))
     elif not (split == "test").any():
         notes.append("too few scenes of the rarer outcome for a test split")
+    n_unseen = int(held_out.sum())
+    if n_unseen and not (split == "unseen").any():
+        notes.append(f"{n_unseen} scenes with an unseen object, not both outcomes: "
+                     "no unseen test set")
     report = {
-        "available": int(len(scene_id)), "available_positives": n_pos,
-        "available_negatives": n_neg, "dropped_nonfinite_distance": int((~finite).sum()),
-        "positives": int(outcome[rows].sum()), "negatives": int((~outcome[rows]).sum()),
+        "available": int(len(scene_id)), "available_seen": int(len(seen)),
+        "available_unseen": n_unseen, "available_positives": int(outcome.sum()),
+        "available_negatives": int((~outcome).sum()), "dropped_nonfinite_distance": int((~finite).sum()),
+        "positives": int(outcome[rows[in_seen]].sum()),  # of train and test
+        "negatives": int((~outcome[rows[in_seen]]).sum()),
         "train": int((split == "train").sum()), "test": int((split == "test").sum()),
+        "unseen": int((split == "unseen").sum()),
         "matched_outcome": None if min(n_pos, n_neg) == 0 else
         ("negatives" if n_pos <= n_neg else "positives"),
         "caliper": caliper, "ks_before": before[0], "ks_pvalue_before": before[1],
@@ -165,3 +213,24 @@ def balance(scene_id: np.ndarray, success: np.ndarray, distance: np.ndarray, *, 
     for note in notes:
         log.warning("%s: %s", action, note)
     return Balanced(ids[rows], split.astype(str) if len(split) else np.zeros(0, dtype=str), report)
+
+
+@dataclass(frozen=True)
+class SplitRows:
+    """Row indices into a FeatureSet of each part of a split: (k,) int64 each, by scene id."""
+
+    pool: np.ndarray
+    test: np.ndarray
+    unseen: np.ndarray
+
+
+def split_rows(split: pa.Table, rows_of: Any, source: str) -> SplitRows:
+    """The parts of `split` (SPLIT_SCHEMA) as rows, by `rows_of(scene_ids, source)` of a
+    FeatureSet; an unknown part name is an ArtifactError."""
+    part = np.asarray(split.column("split").to_pylist(), dtype=object)
+    unknown = sorted(set(part.tolist()) - set(PARTS))
+    if unknown:
+        raise ArtifactError(f"{source}: unknown split {unknown[0]!r} (expected one of "
+                            f"{', '.join(PARTS)})")
+    rows = rows_of(split.column("scene_id").to_numpy(), source)
+    return SplitRows(*(rows[part == name] for name in PARTS))

@@ -1,4 +1,10 @@
-"""The two figures: learning curves like the paper's Fig. 6, relations like its Fig. 7."""
+"""The figures: learning curves like the paper's Fig. 6, relations like its Fig. 7, and
+beyond the paper a reliability diagram and the seen/unseen-object accuracy gap.
+
+Every space keeps one style in every figure: the paper's extended spaces (PCA + histogram)
+solid, the histogram-only spaces dashed in the same colour, PCA grey, the two baselines
+black (distance dotted, the relation oracle dash-dotted).
+"""
 
 from __future__ import annotations
 
@@ -12,7 +18,15 @@ from meansend.artifacts import atomic_path
 from meansend.learning.evaluate import CurvePoint
 from meansend.learning.spaces import RELATIONS
 
-COLOURS = {"pca": "#7f7f7f", "1d": "#1f77b4", "2d": "#d62728", "3d": "#2ca02c"}
+COLOURS = {"pca": "#7f7f7f", "1d": "#1f77b4", "2d": "#d62728", "3d": "#2ca02c",
+           "hist1d": "#1f77b4", "hist2d": "#d62728", "hist3d": "#2ca02c",
+           "distance": "#000000", "relation": "#8c564b"}
+LINESTYLES = {"hist1d": "--", "hist2d": "--", "hist3d": "--", "distance": ":",
+              "relation": "-."}
+LABELS = {"1d": "1d (PCA + 1D hist.)", "2d": "2d (PCA + 2D hist.)", "3d": "3d (PCA + 3D hist.)",
+          "hist1d": "hist1d (1D hist. only)", "hist2d": "hist2d (2D hist. only)",
+          "hist3d": "hist3d (3D hist. only)", "distance": "distance (centroid distance)",
+          "relation": "relation (oracle label)"}
 DPI = 150
 
 
@@ -42,20 +56,26 @@ def learning_curves_figure(curves: dict[str, dict[str, list[CurvePoint]]], path:
     actions = list(curves)
     columns = 3
     rows = max(1, math.ceil(len(actions) / columns))
-    fig, axes = plt.subplots(rows, columns, figsize=(4.0 * columns, 3.0 * rows), squeeze=False,
+    fig, axes = plt.subplots(rows, columns, figsize=(4.3 * columns, 3.3 * rows), squeeze=False,
                              sharey=True)
     for ax, action in zip(axes.flat, actions, strict=False):
         drawn = False
-        for space, points in curves[action].items():
+        for i, (space, points) in enumerate(curves[action].items()):
             if not points:
                 continue
             n = np.array([p.n_train for p in points])
             mean = np.array([p.accuracy for p in points])
-            low, high = np.array([p.low for p in points]), np.array([p.high for p in points])
             colour = COLOURS.get(space)
-            ax.plot(n, mean, marker="o", markersize=3, color=colour, label=space)
-            if np.isfinite(low).any():
-                ax.fill_between(n, low, high, color=colour, alpha=0.2, linewidth=0)
+            ax.plot(n, mean, marker="o", markersize=2.5, color=colour,
+                    linestyle=LINESTYLES.get(space, "-"), linewidth=1.2,
+                    label=LABELS.get(space, space))
+            last = points[-1]
+            if math.isfinite(last.low):
+                # nine overlapping bands read as one grey smear: the interval is drawn at
+                # the largest size only, each space's bar a little to the right of the last
+                ax.errorbar(last.n_train * 1.04 ** (i + 1), last.accuracy,
+                            yerr=[[last.accuracy - last.low], [last.high - last.accuracy]],
+                            color=colour, linewidth=0.9, capsize=1.5, fmt="none")
             drawn = True
         ax.axhline(0.5, color="black", linewidth=0.6, linestyle=":")
         ax.set_xscale("log")
@@ -75,15 +95,9 @@ def learning_curves_figure(curves: dict[str, dict[str, list[CurvePoint]]], path:
         ax.set_xlabel("training scenes (log)")
     for ax in axes[:, 0]:
         ax.set_ylabel("test accuracy")
-    handles, labels = [], []
-    for ax in axes.flat:
-        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
-            if label not in labels:
-                handles.append(handle)
-                labels.append(label)
-    fig.legend(handles, labels, loc="upper center", ncol=max(1, len(labels)), frameon=False,
-               title=f"state space (mean over repeats, {level:.0%} interval)")
-    fig.tight_layout(rect=(0, 0, 1, 1 - 0.75 / fig.get_figheight()))  # 0.75 in for the legend
+    _legend_on_top(fig, axes, f"state space: mean test accuracy over repeats and scenes; bars at "
+                              f"the right: its {level:.0%} bootstrap interval over both at the "
+                              "largest size")
     _save(fig, path)
     plt.close(fig)
 
@@ -107,5 +121,97 @@ def relations_figure(phi: dict[str, dict[str, float]], path: str | Path, space: 
                   fontsize=7)
     fig.colorbar(image, ax=ax, label="phi")
     fig.tight_layout()
+    _save(fig, path)
+    plt.close(fig)
+
+
+def _legend_on_top(fig, axes, title: str) -> None:
+    handles, labels = [], []
+    for ax in axes.flat:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            if label not in labels:
+                handles.append(handle)
+                labels.append(label)
+    ncol = min(len(labels), 5) or 1
+    fig.legend(handles, labels, loc="upper center", ncol=ncol, frameon=False, fontsize=8,
+               title=title, title_fontsize=9)
+    top = (0.45 + 0.22 * math.ceil(len(labels) / ncol)) / fig.get_figheight()
+    fig.tight_layout(rect=(0, 0, 1, 1 - top))
+
+
+def reliability_figure(bins: dict[str, dict[str, tuple]], path: str | Path) -> None:
+    """One panel per action: observed success rate against mean predicted probability per
+    bin (`metrics.calibration_bins` of the largest size's fits, pooled over repeats), per
+    space; the diagonal is perfect calibration. Bins with fewer than 5 scenes are not drawn."""
+    plt = _pyplot()
+    actions = list(bins)
+    columns = 3
+    rows = max(1, math.ceil(len(actions) / columns))
+    fig, axes = plt.subplots(rows, columns, figsize=(4.0 * columns, 3.3 * rows), squeeze=False,
+                             sharex=True, sharey=True)
+    for ax, action in zip(axes.flat, actions, strict=False):
+        ax.plot([0, 1], [0, 1], color="black", linewidth=0.6, linestyle=":")
+        for space, value in bins[action].items():
+            if value is None:
+                continue
+            count, mean, rate = value
+            shown = count >= 5
+            ax.plot(mean[shown], rate[shown], marker="o", markersize=2.5, linewidth=1.0,
+                    color=COLOURS.get(space), linestyle=LINESTYLES.get(space, "-"),
+                    label=LABELS.get(space, space))
+        ax.set_xlim(0, 1)
+        ax.set_ylim(0, 1)
+        ax.set_title(action)
+        ax.grid(True, alpha=0.25)
+    for ax in axes.flat[len(actions):]:
+        ax.set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel("mean predicted P(success) in the bin")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("observed success rate")
+    _legend_on_top(fig, axes, "reliability of the largest training size's fits on the test "
+                              "scenes (pooled over repeats; dotted: perfect calibration)")
+    _save(fig, path)
+    plt.close(fig)
+
+
+def unseen_figure(seen: dict[str, dict[str, dict]], unseen: dict[str, dict[str, dict]],
+                  path: str | Path, level: float) -> None:
+    """One panel per action: per space, the final accuracy on the seen-object test scenes
+    (filled) and on the unseen-object scenes (open), each with its interval."""
+    plt = _pyplot()
+    actions = list(seen)
+    columns = 3
+    rows = max(1, math.ceil(len(actions) / columns))
+    fig, axes = plt.subplots(rows, columns, figsize=(4.4 * columns, 3.2 * rows), squeeze=False,
+                             sharey=True)
+    for ax, action in zip(axes.flat, actions, strict=False):
+        spaces = list(seen[action])
+        for i, space in enumerate(spaces):
+            colour = COLOURS.get(space)
+            for offset, source, face, label in ((-0.15, seen, colour, "seen objects"),
+                                                (0.15, unseen, "white", "unseen objects")):
+                m = source.get(action, {}).get(space)
+                if not m or not math.isfinite(m["accuracy"]):
+                    continue
+                low, high = m["accuracy_ci95"]
+                err = [[m["accuracy"] - low], [high - m["accuracy"]]] if math.isfinite(low) \
+                    else None
+                ax.errorbar(i + offset, m["accuracy"], yerr=err, fmt="o", color=colour,
+                            markerfacecolor=face, markersize=4, capsize=2, linewidth=1,
+                            label=label if i == 0 else None)
+        ax.axhline(0.5, color="black", linewidth=0.6, linestyle=":")
+        ax.set_xticks(range(len(spaces)), spaces, rotation=60, fontsize=7)
+        ax.set_ylim(0.3, 1.02)
+        n_seen = next((m["n_test"] for m in seen[action].values() if m), 0)
+        n_unseen = next((m["n_test"] for m in unseen.get(action, {}).values() if m), 0)
+        ax.set_title(f"{action} (test {n_seen}, unseen {n_unseen})", fontsize=9)
+        ax.grid(True, axis="y", alpha=0.25)
+    for ax in axes.flat[len(actions):]:
+        ax.set_visible(False)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("accuracy, largest size")
+    _legend_on_top(fig, axes, f"filled: test scenes of seen objects; open: scenes with an "
+                              f"unseen object ({level:.0%} bootstrap intervals)")
     _save(fig, path)
     plt.close(fig)

@@ -1,4 +1,4 @@
-"""Scores of predicted probabilities, intervals over repeats, and the phi coefficient.
+"""Scores of predicted probabilities, calibration, bootstrap intervals, and the phi coefficient.
 
 Every function returns NaN, never raises, where a score is undefined (no test scenes, one
 outcome only, a constant column); the JSON writers turn NaN into null.
@@ -92,3 +92,57 @@ def phi(x: np.ndarray, y: np.ndarray) -> float:
     if denominator == 0:
         return NAN
     return float((n11 * n00 - n10 * n01) / math.sqrt(denominator))
+
+
+def calibration_bins(label: np.ndarray, probability: np.ndarray,
+                     bins: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Equal-width bins of [0, 1] (the last closed): per bin the count (bins,) int64, the mean
+    probability and the observed success rate (bins,) float64 (NaN in an empty bin)."""
+    label = np.asarray(label, dtype=np.float64)
+    probability = np.asarray(probability, dtype=np.float64)
+    index = np.clip((probability * bins).astype(np.int64), 0, bins - 1)
+    count = np.bincount(index, minlength=bins)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.bincount(index, probability, minlength=bins) / count
+        rate = np.bincount(index, label, minlength=bins) / count
+    return count, mean, rate
+
+
+def ece(label: np.ndarray, probability: np.ndarray, bins: int = 10) -> float:
+    """Expected calibration error: sum over equal-width bins of (share of scenes) x
+    |observed success rate - mean probability|; 0 for perfect calibration, NaN if empty."""
+    if len(label) == 0:
+        return NAN
+    count, mean, rate = calibration_bins(label, probability, bins)
+    full = count > 0
+    return float(np.sum(count[full] * np.abs(rate[full] - mean[full])) / count.sum())
+
+
+def resample_counts(n: int, replicates: int, rng: np.random.Generator) -> np.ndarray:
+    """(replicates, n) int64: how often each of n units is drawn in each bootstrap replicate
+    (n draws with replacement); (replicates, 0) for n = 0."""
+    if n == 0:
+        return np.zeros((replicates, 0), dtype=np.int64)
+    return rng.multinomial(n, np.full(n, 1.0 / n), size=replicates)
+
+
+def replicate_means(values: np.ndarray, repeats: np.ndarray, scenes: np.ndarray) -> np.ndarray:
+    """(B,) bootstrap replicates of the mean of `values` (R repeats, K scenes) float64.
+
+    Replicate b weighs repeat r by repeats[b, r] and scene k by scenes[b, k] (counts of a
+    resampling with replacement, (B, R) and (B, K)): the two-way bootstrap over training
+    repeats and test scenes. It is linear in `values`, so the replicates of a paired
+    difference are the differences of the replicates drawn with the same counts.
+    """
+    values = np.asarray(values, dtype=np.float64)
+    r, k = values.shape
+    return np.sum((repeats @ values) * scenes, axis=1) / (r * k)
+
+
+def percentile_interval(replicates: np.ndarray, level: float) -> tuple[float, float]:
+    """The percentile bootstrap interval at `level` of (B,) replicates; NaN if any is NaN."""
+    replicates = np.asarray(replicates, dtype=np.float64)
+    if len(replicates) == 0 or not np.all(np.isfinite(replicates)):
+        return NAN, NAN
+    low, high = np.quantile(replicates, [0.5 - level / 2, 0.5 + level / 2])
+    return float(low), float(high)

@@ -1,8 +1,16 @@
-"""State spaces (DESIGN section 5): the feature columns a learner sees, as matrices.
+"""State spaces: the feature columns a learner sees, as matrices.
 
-`pca` is the 18 PCA values of the two objects; `1d`, `2d`, `3d` add one relational
-histogram each. The relation column is ground truth, read for metrics and `correlate`
-only, and never part of a state space.
+- `pca`: the 18 PCA values of the two objects.
+- `1d`, `2d`, `3d`: the paper's extended spaces, PCA plus one relational histogram each.
+- `hist1d`, `hist2d`, `hist3d`: the histogram alone, without PCA.
+- `distance`: the perceived centroid distance alone (`cog_distance`, the one value the
+  balancing matches on): a baseline that tells what the distance alone predicts.
+- `relation`: the ground-truth relation label, one-hot in RELATIONS order: an oracle
+  ceiling for what the relation alone predicts. It is read from the simulator, never
+  available at prediction time, and no model of it may serve a prediction.
+
+`COLUMNS` names each space's blocks in order; `FeatureSet.matrix(space, rows)` is the one
+way a space becomes a matrix, for the curves, the final models and predict alike.
 """
 
 from __future__ import annotations
@@ -16,7 +24,11 @@ import pyarrow as pa
 from meansend.artifacts import read_table
 from meansend.errors import ArtifactError
 
-SPACES = ("pca", "1d", "2d", "3d")
+SPACES = ("pca", "1d", "2d", "3d", "hist1d", "hist2d", "hist3d", "distance", "relation")
+EXTENDED = ("1d", "2d", "3d")  # the paper's histogram spaces: PCA included
+HISTOGRAM_ONLY = ("hist1d", "hist2d", "hist3d")
+BASELINES = ("distance", "relation")
+ORACLE = ("relation",)  # spaces read from ground truth: never for prediction
 RELATIONS = ("inside", "ontop", "behind", "beside")
 
 # The columns of `meansend.features.FEATURES_SCHEMA` that learning reads. The histograms'
@@ -31,8 +43,13 @@ BASE_SCHEMA = pa.schema([
 ])
 HISTOGRAMS = ("hist1d", "hist2d", "hist3d")
 
-_COLUMNS = {"pca": ("pca",), "1d": ("pca", "hist1d"), "2d": ("pca", "hist2d"),
-            "3d": ("pca", "hist3d")}
+# space -> its blocks, concatenated in this order. The blocks `cog_distance` ((N, 1), metres)
+# and `relation` ((N, 4) one-hot) are derived from the FeatureSet's own columns.
+COLUMNS: dict[str, tuple[str, ...]] = {
+    "pca": ("pca",), "1d": ("pca", "hist1d"), "2d": ("pca", "hist2d"), "3d": ("pca", "hist3d"),
+    "hist1d": ("hist1d",), "hist2d": ("hist2d",), "hist3d": ("hist3d",),
+    "distance": ("cog_distance",), "relation": ("relation",),
+}
 
 
 @dataclass(frozen=True)
@@ -54,14 +71,27 @@ class FeatureSet:
     def __len__(self) -> int:
         return len(self.scene_id)
 
+    def block(self, name: str, rows: np.ndarray | None = None) -> np.ndarray:
+        """(n, D) float64 block `name` (a column of `blocks`, `cog_distance` or `relation`)."""
+        if name == "cog_distance":
+            values = self.cog_distance[:, None]
+        elif name == "relation":
+            values = (self.relation[:, None] == np.asarray(RELATIONS)[None, :]).astype(np.float64)
+        else:
+            values = self.blocks[name]
+        return values if rows is None else values[rows]
+
     def dimension(self, space: str) -> int:
-        """Number of columns of `space`: 18, 318, 243 or 1018 with DESIGN's bins."""
-        return sum(self.blocks[c].shape[1] for c in _COLUMNS[space])
+        """Number of columns of `space`: 18, 318, 243, 1018, 300, 225, 1000, 1, 4 with
+        the default bins (SPACES order)."""
+        return sum(1 if c == "cog_distance" else len(RELATIONS) if c == "relation"
+                   else self.blocks[c].shape[1] for c in COLUMNS[space])
 
     def matrix(self, space: str, rows: np.ndarray | None = None) -> np.ndarray:
         """(n, D) float64 state-space matrix of `space` for `rows` (indices; all if None)."""
-        blocks = [self.blocks[c] if rows is None else self.blocks[c][rows] for c in _COLUMNS[space]]
-        return np.concatenate(blocks, axis=1)
+        if space not in COLUMNS:
+            raise ArtifactError(f"unknown state space {space!r} (known: {', '.join(SPACES)})")
+        return np.concatenate([self.block(c, rows) for c in COLUMNS[space]], axis=1)
 
     def rows_of(self, scene_ids: np.ndarray, source: str) -> np.ndarray:
         """Row indices of `scene_ids`; an id absent from the features is an ArtifactError."""

@@ -10,6 +10,7 @@ stages:
       cmd: >-
         python stages/balance.py --action ${key}
         --features ${paths.featurize}/${key}/features.parquet
+        --trials ${paths.simulate}/${key}/trials.parquet
         --out ${paths.balance}/${key}/split.parquet
         --report ${paths.reports}/balance/${key}.json
       deps:
@@ -17,6 +18,7 @@ stages:
         - meansend/learning
         - meansend/config/learning.py
         - ${paths.featurize}/${key}/features.parquet
+        - ${paths.simulate}/${key}/trials.parquet
       params:
         - seed
         - balance

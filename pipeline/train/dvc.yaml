@@ -12,6 +12,7 @@ stages:
         --features ${paths.featurize}/${key}/features.parquet
         --split ${paths.balance}/${key}/split.parquet
         --curve ${paths.reports}/train/${key}/curve.csv
+        --curve-predictions ${paths.train}/${key}/curve_predictions.parquet
         --models ${paths.models}/${key}
         --predictions ${paths.train}/${key}/predictions.parquet
         --rerun ${paths.rerun}/train/${key}
@@ -29,6 +30,7 @@ stages:
       outs:
         - ${paths.models}/${key}
         - ${paths.train}/${key}/predictions.parquet
+        - ${paths.train}/${key}/curve_predictions.parquet
         - ${paths.rerun}/train/${key}:
             cache: false
         - ${paths.reports}/train/${key}/curve.csv:
