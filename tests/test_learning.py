@@ -146,3 +146,12 @@ def test_the_dvc_plot_template_draws_the_plot_columns():
     assert "<DVC_METRIC_X>" in text and "<DVC_METRIC_Y>" in text
     fields = set(re.findall(r'"field": "([a-z_]+)"', text))
     assert fields <= set(PLOT_COLUMNS) | {"rev"}
+
+
+def test_the_config_knows_the_spaces_of_the_learner():
+    from meansend.config import learning as config
+    from meansend.learning import spaces
+
+    assert config.SPACES == spaces.SPACES == tuple(spaces.COLUMNS)
+    assert set(spaces.EXTENDED + spaces.HISTOGRAM_ONLY + spaces.BASELINES + ("pca",)) == \
+        set(spaces.SPACES)

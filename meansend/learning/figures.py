@@ -28,6 +28,9 @@ LABELS = {"1d": "1d (PCA + 1D hist.)", "2d": "2d (PCA + 2D hist.)", "3d": "3d (P
           "hist3d": "hist3d (3D hist. only)", "distance": "distance (centroid distance)",
           "relation": "relation (oracle label)"}
 DPI = 150
+# Nine calibration lines in one panel cannot be told apart: the diagram draws the paper's
+# spaces and the distance baseline; metrics.json has every space's ECE and Brier score.
+RELIABILITY_SPACES = ("pca", "1d", "2d", "3d", "distance")
 
 
 def _pyplot():
@@ -152,7 +155,7 @@ def reliability_figure(bins: dict[str, dict[str, tuple]], path: str | Path) -> N
     for ax, action in zip(axes.flat, actions, strict=False):
         ax.plot([0, 1], [0, 1], color="black", linewidth=0.6, linestyle=":")
         for space, value in bins[action].items():
-            if value is None:
+            if value is None or space not in RELIABILITY_SPACES:
                 continue
             count, mean, rate = value
             shown = count >= 5
@@ -202,7 +205,7 @@ def unseen_figure(seen: dict[str, dict[str, dict]], unseen: dict[str, dict[str, 
                             label=label if i == 0 else None)
         ax.axhline(0.5, color="black", linewidth=0.6, linestyle=":")
         ax.set_xticks(range(len(spaces)), spaces, rotation=60, fontsize=7)
-        ax.set_ylim(0.3, 1.02)
+        ax.set_ylim(0.0, 1.02)
         n_seen = next((m["n_test"] for m in seen[action].values() if m), 0)
         n_unseen = next((m["n_test"] for m in unseen.get(action, {}).values() if m), 0)
         ax.set_title(f"{action} (test {n_seen}, unseen {n_unseen})", fontsize=9)

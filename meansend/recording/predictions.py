@@ -19,6 +19,7 @@ def prediction_text(space: str, probability: float, split: str, n_train: int,
     """Markdown for `scene/prediction/<space>`: the probability and where the scene was used."""
     use = {"train": "in the training pool (an in-sample prediction)",
            "test": "in the held-out test split",
+           "unseen": "in the unseen-object test set (no training scene holds its objects)",
            }.get(split, "left out by balancing (an out-of-sample prediction)")
     return (f"**P(success) = {probability:.3f}** ({space} state space)\n\n"
             f"Final model ({estimator}) fitted on {n_train} balanced training scenes; "
