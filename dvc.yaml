@@ -70,7 +70,10 @@ stages:
       - ${paths.train}
       - ${paths.featurize}
     params:
+      - seed
       - correlate
+      - evaluate.ci
+      - evaluate.bootstrap
       - train.spaces
     outs:
       - ${paths.reports}/correlate/phi.csv:

@@ -13,6 +13,7 @@ from meansend.errors import ConfigError
 from meansend.learning.correlate import phi_csv, relation_phi
 from meansend.learning.figures import relations_figure
 from meansend.learning.models import PREDICTIONS_SCHEMA
+from meansend.learning.seeds import learning_rng
 from meansend.learning.spaces import read_features
 from meansend.stage import run_stage, stage_parser
 
@@ -31,7 +32,9 @@ def main(args: argparse.Namespace) -> None:
         source = Path(args.predictions) / action / "predictions.parquet"
         predictions = read_table(source, PREDICTIONS_SCHEMA)
         features = read_features(Path(args.features) / action / "features.parquet")
-        table[action] = relation_phi(predictions, features, space, threshold, str(source))
+        table[action] = relation_phi(predictions, features, space, threshold, str(source),
+                                     rng=learning_rng(cfg.seed, action, "bootstrap", 3),
+                                     replicates=cfg.evaluate.bootstrap, level=cfg.evaluate.ci)
     phi = {action: {v.relation: round(v.phi, 6) for v in values}
            for action, values in table.items()}
     undefined = [f"{a}/{r}" for a, values in phi.items() for r, v in values.items()

@@ -155,3 +155,15 @@ def test_the_config_knows_the_spaces_of_the_learner():
     assert config.SPACES == spaces.SPACES == tuple(spaces.COLUMNS)
     assert set(spaces.EXTENDED + spaces.HISTOGRAM_ONLY + spaces.BASELINES + ("pca",)) == \
         set(spaces.SPACES)
+
+
+def test_phi_replicates_agree_with_phi():
+    from meansend.learning.correlate import phi_replicates
+
+    rng = np.random.default_rng(3)
+    x, y = rng.random(50) < 0.5, rng.random(50) < 0.4
+    counts = np.vstack([np.ones(50, np.int64), rng.multinomial(50, np.full(50, 0.02))])
+    reps = phi_replicates(x, y, counts)
+    assert reps[0] == pytest.approx(phi(x, y))
+    assert reps[1] == pytest.approx(phi(np.repeat(x, counts[1]), np.repeat(y, counts[1])))
+    assert np.isnan(phi_replicates(x, np.zeros(50, bool), counts)).all()
