@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parents[1]
 ACTIONS = ["pull", "push", "lift", "pour", "take", "put", "unobstruct", "rake-pull", "rake-push"]
 PER_ACTION = ["simulate", "render", "segment", "featurize", "balance", "train"]
 CROSS_ACTION = ["evaluate", "correlate"]
-SPACES = ["pca", "1d", "2d", "3d"]
+SPACES = ["pca", "1d", "2d", "3d", "hist1d", "hist2d", "hist3d", "distance", "relation"]
 
 pytestmark = pytest.mark.slow
 
@@ -94,16 +94,22 @@ def test_params_yaml_is_the_tiny_profile(repo):
     assert params["profile"] == "tiny"
 
 
-def test_metrics_for_nine_actions_and_four_spaces(repo):
+def test_metrics_for_nine_actions_and_every_space(repo):
     params = yaml.safe_load((repo["path"] / "params.yaml").read_text())
     reports = repo["path"] / params["paths"]["reports"]
     metrics = json.loads((reports / "evaluate" / "metrics.json").read_text())
     assert sorted(metrics) == sorted(ACTIONS)
-    keys = {"accuracy", "accuracy_ci95", "roc_auc", "brier", "learning_auc", "n_to_90"}
+    keys = {"n_test", "n_train", "accuracy", "accuracy_ci95", "roc_auc", "brier", "brier_ci95",
+            "ece", "learning_auc", "learning_auc_ci95", "n_to_90"}
     for action in ACTIONS:
         assert sorted(metrics[action]) == sorted(SPACES)
         for space in SPACES:
             assert set(metrics[action][space]) == keys
+    claims = json.loads((reports / "evaluate" / "claims.json").read_text())
+    assert {c["verdict"] for c in claims["claims"]} <= {"holds", "does not hold", "inconclusive",
+                                                        "not evaluated"}
+    unseen = json.loads((reports / "evaluate" / "unseen.json").read_text())
+    assert set(unseen) <= set(ACTIONS)
     phi = json.loads((reports / "correlate" / "phi.json").read_text())
     assert sorted(phi) == sorted(ACTIONS)
     for action in ACTIONS:
@@ -117,7 +123,7 @@ def test_metrics_for_nine_actions_and_four_spaces(repo):
 def test_figures_exist(repo):
     params = yaml.safe_load((repo["path"] / "params.yaml").read_text())
     figures = repo["path"] / params["paths"]["figures"]
-    for name in ("learning_curves.png", "relations.png"):
+    for name in ("learning_curves.png", "relations.png", "reliability.png", "unseen.png"):
         data = (figures / name).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
 

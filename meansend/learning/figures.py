@@ -78,7 +78,7 @@ def learning_curves_figure(curves: dict[str, dict[str, list[CurvePoint]]], path:
                 # the largest size only, each space's bar a little to the right of the last
                 ax.errorbar(last.n_train * 1.04 ** (i + 1), last.accuracy,
                             yerr=[[last.accuracy - last.low], [last.high - last.accuracy]],
-                            color=colour, linewidth=0.9, capsize=1.5, fmt="none")
+                            color=colour, linewidth=0.9, capsize=1.5, fmt="o", markersize=2)
             drawn = True
         ax.axhline(0.5, color="black", linewidth=0.6, linestyle=":")
         ax.set_xscale("log")
