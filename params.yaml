@@ -274,7 +274,7 @@ train:
   min_size: 10
   max_size: 3000
   sizes: 6
-  repeats: 5
+  repeats: 4
   estimator:
     _target_: sklearn.ensemble.RandomForestClassifier
     n_estimators: 50

@@ -1,11 +1,16 @@
-# Learning curves per state space (DESIGN section 7).
+# Learning curves per state space (DESIGN section 7). The spaces: pca; the paper's extended
+# spaces 1d, 2d, 3d (PCA + one histogram); the histograms alone; and two baselines, the
+# centroid distance alone and the ground-truth relation label (an oracle ceiling).
 spaces: [pca, 1d, 2d, 3d, hist1d, hist2d, hist3d, distance, relation]
 min_size: 10
 max_size: 3000   # training sizes are log-spaced from min_size to this, as the training pool allows
 sizes: 6         # log-spaced sizes (the last is the whole pool when it is below max_size)
-repeats: 5       # different stratified training subsets per size, the same for every space
+# different stratified training subsets per size, the same for every space. Four, not five,
+# keep nine spaces' fits within the default run's budget for train (benchmarks/train.py);
+# evaluate's intervals resample the test scenes too, which dominate their width.
+repeats: 4
 estimator:       # any scikit-learn classifier with predict_proba; random_state is passed in
   _target_: sklearn.ensemble.RandomForestClassifier
-  # 50 trees keep 9 actions x 4 spaces x 6 sizes x 5 repeats of fits within the 3-minute
-  # budget on two cores (benchmarks/train.py): sklearn's cost here is per tree, not per scene
+  # at a few hundred scenes sklearn's cost is mostly per tree, little per scene: trees,
+  # spaces and repeats, not the pool, set train's cost
   n_estimators: 50

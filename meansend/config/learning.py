@@ -37,7 +37,7 @@ class TrainConfig:
     min_size: int = 10
     max_size: int = 3000
     sizes: int = 6
-    repeats: int = 5
+    repeats: int = 4
     estimator: dict[str, Any] = field(default_factory=lambda: {
         "_target_": "sklearn.ensemble.RandomForestClassifier", "n_estimators": 50})
 
