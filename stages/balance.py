@@ -7,7 +7,7 @@ import logging
 
 from meansend.artifacts import read_table, write_json, write_table
 from meansend.config import load_params, section_hash_input
-from meansend.learning.balance import OBJECTS_SCHEMA, balance, unseen_mask
+from meansend.learning.balance import OBJECTS_SCHEMA, balance, check_objects, unseen_mask
 from meansend.learning.spaces import read_features
 from meansend.stage import run_stage, stage_parser
 
@@ -17,6 +17,7 @@ log = logging.getLogger("balance")
 def main(args: argparse.Namespace) -> None:
     cfg = load_params(args.params)
     cfg.action(args.action)
+    check_objects(cfg.balance.unseen_objects)
     features = read_features(args.features)
     objects = read_table(args.trials, OBJECTS_SCHEMA).select(OBJECTS_SCHEMA.names)
     unseen = unseen_mask(objects, features.scene_id, cfg.balance.unseen_objects, args.trials)

@@ -160,13 +160,24 @@ def test_split_rows_keep_the_unseen_scenes_out_of_the_pool():
         split_rows(bad, fs.rows_of, "split")
 
 
-def test_an_unknown_unseen_object_is_a_config_error_naming_it():
+def test_an_unknown_unseen_object_is_a_config_error_naming_it(tmp_path, tiny_params, capsys):
     from meansend.config.learning import BalanceConfig
+    from meansend.learning.balance import check_objects
 
     with pytest.raises(ConfigError, match="unseen_objects\\[1\\]: unknown object 'dragon'"):
-        BalanceConfig(unseen_objects=["pot", "dragon"])
+        check_objects(["pot", "dragon"])
+    check_objects(list(BalanceConfig().unseen_objects))
     with pytest.raises(ConfigError, match="must not repeat"):
         BalanceConfig(unseen_objects=["pot", "pot"])
+    params = tmp_path / "params.yaml"
+    params.write_text(tiny_params.read_text().replace("- L-hook", "- dragon"))
+    stage = load_stage("balance")
+    with pytest.raises(SystemExit) as exit_:
+        stage.run_stage(stage.main, stage.parser(), [
+            "--params", str(params), "--action", "lift", "--features", "f", "--trials", "t",
+            "--out", str(tmp_path / "s.parquet"), "--report", str(tmp_path / "r.json")])
+    assert exit_.value.code == 2
+    assert "balance.unseen_objects[3]: unknown object 'dragon'" in capsys.readouterr().err
 
 
 def test_balance_stage_writes_the_split_and_the_report(tmp_path, tiny_params):

@@ -22,11 +22,9 @@ class BalanceConfig:
     def __post_init__(self) -> None:
         require(0 < self.test_fraction < 1, "test_fraction", "must be in (0, 1)")
         require(self.caliper >= 0, "caliper", f"must be >= 0 metres, got {self.caliper!r}")
-        from meansend.world.objects import OBJECTS  # the 29 names; imported only to check
-
-        for i, name in enumerate(self.unseen_objects):
-            require(name in OBJECTS, f"unseen_objects[{i}]",
-                    f"unknown object {name!r} (known: {', '.join(OBJECTS)})")
+        # The names are checked against the 29 objects by the balance stage, the one reader
+        # (meansend.learning.balance.check_objects): importing the world here would cost
+        # every stage's params check a quarter of a second.
         require(len(set(self.unseen_objects)) == len(self.unseen_objects), "unseen_objects",
                 "must not repeat an object")
 

@@ -131,6 +131,16 @@ def ks(success: np.ndarray, distance: np.ndarray) -> tuple[float, float]:
     return float(result.statistic), float(result.pvalue)
 
 
+def check_objects(names: list[str], key: str = "balance.unseen_objects") -> None:
+    """A ConfigError naming `key[i]` for the first name that is not one of the 29 objects."""
+    from meansend.errors import ConfigError
+    from meansend.world.objects import OBJECTS
+
+    for i, name in enumerate(names):
+        if name not in OBJECTS:
+            raise ConfigError(f"{key}[{i}]: unknown object {name!r} (known: {', '.join(OBJECTS)})")
+
+
 def unseen_mask(objects: pa.Table, scene_id: np.ndarray, unseen_objects: list[str],
                 source: str) -> np.ndarray:
     """(N,) bool, True where scene `scene_id[i]` holds an object of `unseen_objects`.
