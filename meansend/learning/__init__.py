@@ -2,7 +2,8 @@
 
 The stages `balance`, `train`, `evaluate` and `correlate` are thin scripts over these
 modules: `spaces` (features as state-space matrices), `balance`, `estimators`, `curves`
-(learning curves), `models` (final models and their predictions), `metrics`, `evaluate`,
+(learning curves), `models` (final models and their predictions), `metrics` (scores,
+calibration, bootstrap), `evaluate`, `claims` (the paper's findings from paired intervals),
 `correlate`, `figures`, `seeds`, and `synthetic` (feature tables with a known answer, for
 tests and benchmarks). `learning_curves.vega.json` is the DVC plot template of evaluate's
 `curves.csv`.
