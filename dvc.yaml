@@ -22,10 +22,14 @@ stages:
   evaluate:
     cmd: >-
       python stages/evaluate.py
-      --curves ${paths.reports}/train
+      --curves ${paths.train}
       --metrics ${paths.reports}/evaluate/metrics.json
+      --unseen ${paths.reports}/evaluate/unseen.json
+      --claims ${paths.reports}/evaluate/claims.json
       --plot ${paths.reports}/evaluate/curves.csv
       --figure ${paths.figures}/learning_curves.png
+      --reliability ${paths.figures}/reliability.png
+      --unseen-figure ${paths.figures}/unseen.png
     deps:
       - stages/evaluate.py
       - meansend/__init__.py
@@ -37,8 +41,9 @@ stages:
       - meansend/ray_executor.py
       - meansend/stage.py
       - meansend/learning
-      - ${paths.reports}/train
+      - ${paths.train}
     params:
+      - seed
       - evaluate
       - train.spaces
     plots:
@@ -51,8 +56,22 @@ stages:
       - ${paths.figures}/learning_curves.png:
           persist: true
           cache: false
+      - ${paths.figures}/reliability.png:
+          persist: true
+          cache: false
+      - ${paths.figures}/unseen.png:
+          persist: true
+          cache: false
     metrics:
       - ${paths.reports}/evaluate/metrics.json:
+          persist: true
+          cache: false
+      - ${paths.reports}/evaluate/unseen.json:
+          persist: true
+          cache: false
+    outs:
+      # verdicts (strings) and lists of tests: not numbers `dvc metrics` can show
+      - ${paths.reports}/evaluate/claims.json:
           persist: true
           cache: false
 
@@ -78,7 +97,10 @@ stages:
       - ${paths.train}
       - ${paths.featurize}
     params:
+      - seed
       - correlate
+      - evaluate.ci
+      - evaluate.bootstrap
       - train.spaces
     outs:
       - ${paths.reports}/correlate/phi.csv:

@@ -261,16 +261,26 @@ featurize:
 balance:
   test_fraction: 0.25
   caliper: 0.0
+  unseen_objects:
+  - pot
+  - duck
+  - fence
+  - L-hook
 train:
   spaces:
   - pca
   - 1d
   - 2d
   - 3d
+  - hist1d
+  - hist2d
+  - hist3d
+  - distance
+  - relation
   min_size: 10
   max_size: 3000
   sizes: 6
-  repeats: 5
+  repeats: 4
   estimator:
     _target_: sklearn.ensemble.RandomForestClassifier
     n_estimators: 50
@@ -279,6 +289,9 @@ train:
   calibration_fraction: 0.25
 evaluate:
   ci: 0.95
+  bootstrap: 1000
+  margin: 0.02
+  ece_bins: 10
 correlate:
   space: 1d
   threshold: 0.5

@@ -15,8 +15,14 @@ def main(args: argparse.Namespace) -> None:
     # and should not each pay for rerun and the rest (see meansend.parallel).
     from meansend.artifacts import params_hash, write_json, write_table, write_text
     from meansend.config import load_params, section_hash_input, stamp_params
-    from meansend.learning.balance import read_split
-    from meansend.learning.curves import CurveData, curve_csv, learning_curves, plan_fits
+    from meansend.learning.balance import read_split, split_rows
+    from meansend.learning.curves import (
+        CurveData,
+        curve_csv,
+        curve_predictions_table,
+        learning_curves,
+        plan_fits,
+    )
     from meansend.learning.models import (
         default_space,
         fit_final,
@@ -32,23 +38,22 @@ def main(args: argparse.Namespace) -> None:
     train = cfg.train
     features = read_features(args.features, params=stamp_params(cfg, "featurize", args.action))
     split = read_split(args.split, params=stamp_params(cfg, "balance", args.action))
-    rows = features.rows_of(split.column("scene_id").to_numpy(), args.split)
-    is_test = split.column("split").to_numpy(zero_copy_only=False) == "test"
-    pool, test = rows[~is_test], rows[is_test]
+    parts = split_rows(split, features.rows_of, args.split)
+    pool, test = parts.pool, parts.test  # never the unseen scenes: they test generalisation
 
-    data = CurveData(pool={s: features.matrix(s, pool) for s in train.spaces},
-                     test={s: features.matrix(s, test) for s in train.spaces},
-                     pool_label=features.success[pool], test_label=features.success[test])
+    data = CurveData.from_features(features, train.spaces, pool, test, parts.unseen)
     fits = plan_fits(data.pool_label, train.spaces, action=args.action, seed=cfg.seed,
                      min_size=train.min_size, max_size=train.max_size, sizes=train.sizes,
                      repeats=train.repeats)
     curve = learning_curves(data, fits, train.estimator, workers=args.workers)
     write_text(args.curve, curve_csv(curve))
+    params = stamp_params(cfg, "train", args.action)
+    write_table(args.curve_predictions, curve_predictions_table(curve, data), params=params,
+                metadata={"meansend.action": args.action})
 
     final = fit_final(features, pool, train, action=args.action, seed=cfg.seed)
     models = {space: m.model for space, m in final.items()}
     scores = held_out_scores(final, features, test)
-    params = stamp_params(cfg, "train", args.action)
     featurize = section_hash_input(cfg, "featurize")
     card = save_models(args.models, final, action=args.action, spaces=train.spaces, train=train,
                        features=features, n_train=len(pool), featurize=featurize["featurize"],
@@ -71,6 +76,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--features", required=True, help="data/featurize/<a>/features.parquet")
     p.add_argument("--split", required=True, help="data/balance/<a>/split.parquet")
     p.add_argument("--curve", required=True, help="reports/train/<a>/curve.csv")
+    p.add_argument("--curve-predictions", required=True,
+                   help="data/train/<a>/curve_predictions.parquet (every fit's test probabilities)")
     p.add_argument("--models", required=True, help="models/<a> (a folder)")
     p.add_argument("--calibration", required=True, help="reports/train/<a>/calibration.json")
     p.add_argument("--predictions", required=True, help="data/train/<a>/predictions.parquet")

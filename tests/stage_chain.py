@@ -34,10 +34,11 @@ def stage_argv(name: str, params: Path, out: Path, action: str, workers: int) ->
                     "--rerun", out / "rerun-segment"],
         "featurize": ["--trials", trials, "--points", out / "points.parquet", "--out", features,
                       "--rerun", out / "rerun-featurize"],
-        "balance": ["--features", features, "--out", out / "split.parquet",
+        "balance": ["--features", features, "--trials", trials, "--out", out / "split.parquet",
                     "--report", out / "balance.json"],
         "train": ["--features", features, "--split", out / "split.parquet",
                   "--curve", out / "curve.csv", "--models", out / "models",
+                  "--curve-predictions", out / "curve_predictions.parquet",
                   "--calibration", out / "calibration.json",
                   "--predictions", out / "predictions.parquet", "--rerun", out / "rerun-train"],
     }[name]

@@ -10,6 +10,7 @@ from fixtures.synthetic_features import synthetic_features
 from meansend.config.learning import TrainConfig
 from meansend.errors import ArtifactError, ConfigError
 from meansend.learning.calibration import brier, expected_calibration_error
+from meansend.learning.curves import FitResult
 from meansend.learning.models import calibration_plan, default_space, fit_final, load_model
 from meansend.learning.spaces import features_from_table
 
@@ -65,7 +66,7 @@ def test_final_models_are_calibrated_deterministically(calibration, folds):
 
 
 def test_the_default_space_is_the_best_learning_auc_and_never_an_oracle():
-    curve = [{"space": s, "n_train": n, "repeat": r, "accuracy": acc}
+    curve = [FitResult(s, n, r, {"accuracy": acc}, np.empty(0), None)
              for s, base in (("pca", 0.6), ("1d", 0.8), ("relation", 0.99))
              for n, bump in ((10, 0.0), (30, 0.1)) for r, acc in ((0, base + bump),
                                                                   (1, base + bump))]

@@ -79,6 +79,7 @@ def test_a_stage_refuses_an_input_of_other_params(tmp_path, tiny_params, capsys)
     with pytest.raises(SystemExit) as exit_info:
         stage.run_stage(stage.main, stage.parser(), [
             "--params", str(tiny_params), "--action", "lift", "--features", str(features),
+            "--trials", str(tmp_path / "trials.parquet"),
             "--out", str(tmp_path / "split.parquet"), "--report", str(tmp_path / "b.json")])
     assert exit_info.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()

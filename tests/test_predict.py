@@ -23,6 +23,7 @@ from meansend.config import load_params
 from meansend.config.compose import compose_params
 from meansend.export import scene_points
 from meansend.learning.models import PREDICTIONS_SCHEMA
+from meansend.learning.spaces import ORACLE
 from meansend.simulate import TRIALS_SCHEMA
 from meansend.stage import run_stage
 from meansend.world import palette
@@ -79,10 +80,11 @@ def pipeline(tmp_path_factory) -> Path:
           "--report", str(tmp / "segment.json"), "--rerun", str(tmp / "rerun/segment"))
     stage("featurize", tmp, *trials, "--points", str(d["segment"] / "points.parquet"),
           "--out", str(d["featurize"] / "features.parquet"), "--rerun", str(tmp / "rerun/featurize"))
-    stage("balance", tmp, "--features", str(d["featurize"] / "features.parquet"),
+    stage("balance", tmp, "--features", str(d["featurize"] / "features.parquet"), *trials,
           "--out", str(d["balance"] / "split.parquet"), "--report", str(tmp / "balance.json"))
     stage("train", tmp, "--features", str(d["featurize"] / "features.parquet"),
           "--split", str(d["balance"] / "split.parquet"), "--curve", str(tmp / "curve.csv"),
+          "--curve-predictions", str(d["train"] / "curve_predictions.parquet"),
           "--models", str(tmp / "models" / ACTION), "--calibration", str(tmp / "calibration.json"),
           "--predictions", str(d["train"] / "predictions.parquet"), "--rerun", str(tmp / "rerun/train"))
     return tmp
@@ -110,7 +112,7 @@ def test_predict_reproduces_the_pipeline_probabilities_from_exported_clouds(pipe
     rows = table.to_pylist()
     assert rows, "the test split has scenes"
     card = read_json(pipeline / "models" / ACTION / "card.json")
-    spaces = [s for s, e in card["spaces"].items() if e["fitted"]]
+    spaces = [s for s, e in card["spaces"].items() if e["fitted"] and s not in ORACLE]
     scenes = sorted({r["scene_id"] for r in rows})[:2]
     worst = 0.0
     for scene in scenes:

@@ -7,7 +7,10 @@ from typing import Any
 
 from meansend.config.checks import require
 
-SPACES = ("pca", "1d", "2d", "3d")
+# The state spaces of meansend.learning.spaces (a test checks that the two agree).
+SPACES = ("pca", "1d", "2d", "3d", "hist1d", "hist2d", "hist3d", "distance", "relation")
+# One object of each category held out (see conf/balance/default.yaml for why these).
+UNSEEN_OBJECTS = ("pot", "duck", "fence", "L-hook")
 CALIBRATIONS = ("sigmoid", "isotonic", "none")
 
 
@@ -15,10 +18,16 @@ CALIBRATIONS = ("sigmoid", "isotonic", "none")
 class BalanceConfig:
     test_fraction: float = 0.25
     caliper: float = 0.0
+    unseen_objects: list[str] = field(default_factory=lambda: list(UNSEEN_OBJECTS))
 
     def __post_init__(self) -> None:
         require(0 < self.test_fraction < 1, "test_fraction", "must be in (0, 1)")
         require(self.caliper >= 0, "caliper", f"must be >= 0 metres, got {self.caliper!r}")
+        # The names are checked against the 29 objects by the balance stage, the one reader
+        # (meansend.learning.balance.check_objects): importing the world here would cost
+        # every stage's params check a quarter of a second.
+        require(len(set(self.unseen_objects)) == len(self.unseen_objects), "unseen_objects",
+                "must not repeat an object")
 
 
 @dataclass
@@ -27,7 +36,7 @@ class TrainConfig:
     min_size: int = 10
     max_size: int = 3000
     sizes: int = 6
-    repeats: int = 5
+    repeats: int = 4
     estimator: dict[str, Any] = field(default_factory=lambda: {
         "_target_": "sklearn.ensemble.RandomForestClassifier", "n_estimators": 50})
     calibration: str = "sigmoid"
@@ -54,9 +63,15 @@ class TrainConfig:
 @dataclass
 class EvaluateConfig:
     ci: float = 0.95
+    bootstrap: int = 1000
+    margin: float = 0.02
+    ece_bins: int = 10
 
     def __post_init__(self) -> None:
         require(0 < self.ci < 1, "ci", f"must be in (0, 1), got {self.ci!r}")
+        require(self.bootstrap >= 100, "bootstrap", f"must be >= 100, got {self.bootstrap!r}")
+        require(0 < self.margin < 0.5, "margin", f"must be in (0, 0.5), got {self.margin!r}")
+        require(self.ece_bins >= 2, "ece_bins", f"must be >= 2, got {self.ece_bins!r}")
 
 
 @dataclass

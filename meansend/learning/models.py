@@ -27,11 +27,11 @@ from meansend.artifacts import SCHEMA_VERSION, atomic_dir, params_hash, read_jso
 from meansend.config.learning import TrainConfig
 from meansend.errors import ArtifactError
 from meansend.learning.calibration import calibrate, calibration_scores, fit_calibrated
-from meansend.learning.curves import probability_of_success, stratified_subset
+from meansend.learning.curves import FitResult, probability_of_success, stratified_subset
 from meansend.learning.estimators import build_estimator
 from meansend.learning.metrics import learning_auc
 from meansend.learning.seeds import learning_rng
-from meansend.learning.spaces import FeatureSet
+from meansend.learning.spaces import ORACLE, FeatureSet
 
 log = logging.getLogger(__name__)
 
@@ -39,7 +39,7 @@ CARD = "card.json"
 CARD_VERSION = 1
 # A novel scene has no ground-truth relation: a space built from it is an oracle for the
 # learning curves only, never a model to predict with.
-ORACLE_SPACES = ("relation",)
+ORACLE_SPACES = ORACLE  # spaces read from ground truth: a novel scene has none
 # What a saved model may be made of: skops refuses every other type on load.
 TRUSTED_MODULES = ("sklearn.", "numpy.", "scipy.")
 
@@ -127,7 +127,7 @@ def fit_final(features: FeatureSet, pool_rows: np.ndarray, train: TrainConfig, *
     return models
 
 
-def default_space(curve: Sequence[Mapping[str, Any]], spaces: Sequence[str],
+def default_space(curve: Sequence[FitResult], spaces: Sequence[str],
                   fitted: Sequence[str]) -> str | None:
     """The fitted, non-oracle space of best learning AUC (the mean over training sizes of the
     mean test accuracy over repeats, as `evaluate` computes it); ties go to the earlier space
@@ -137,10 +137,10 @@ def default_space(curve: Sequence[Mapping[str, Any]], spaces: Sequence[str],
         return None
     best, best_auc = candidates[0], -np.inf
     for space in candidates:
-        rows = [r for r in curve if r["space"] == space]
-        sizes = sorted({r["n_train"] for r in rows})
-        auc = learning_auc(np.array([np.mean([r["accuracy"] for r in rows if r["n_train"] == n])
-                                     for n in sizes]))
+        rows = [r for r in curve if r.space == space]
+        sizes = sorted({r.n_train for r in rows})
+        auc = learning_auc(np.array([np.mean([r.scores["accuracy"] for r in rows
+                                              if r.n_train == n]) for n in sizes]))
         if np.isfinite(auc) and auc > best_auc:
             best, best_auc = space, auc
     return best

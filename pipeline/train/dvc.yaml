@@ -12,6 +12,7 @@ stages:
         --features ${paths.featurize}/${key}/features.parquet
         --split ${paths.balance}/${key}/split.parquet
         --curve ${paths.reports}/train/${key}/curve.csv
+        --curve-predictions ${paths.train}/${key}/curve_predictions.parquet
         --models ${paths.models}/${key}
         --calibration ${paths.reports}/train/${key}/calibration.json
         --predictions ${paths.train}/${key}/predictions.parquet
@@ -27,6 +28,7 @@ stages:
         - meansend/ray_executor.py
         - meansend/stage.py
         - meansend/learning
+        - meansend/world
         - meansend/recording/__init__.py
         - meansend/recording/predictions.py
         - ${paths.featurize}/${key}/features.parquet
@@ -40,6 +42,8 @@ stages:
         - ${paths.models}/${key}:
             persist: true
         - ${paths.train}/${key}/predictions.parquet:
+            persist: true
+        - ${paths.train}/${key}/curve_predictions.parquet:
             persist: true
         - ${paths.reports}/train/${key}/curve.csv:
             persist: true
