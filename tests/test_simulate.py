@@ -7,12 +7,14 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
 from meansend.artifacts import read_table, write_table
 from meansend.config.action import ACTION_SCHEMAS
 from meansend.config.simulate import SimulateConfig
+from meansend.recording.world import robot_visuals
 from meansend.relations import RELATIONS
 from meansend.simulate import TRIALS_SCHEMA, SimulateJob, report, simulate_trials, trials_table
 
@@ -64,8 +66,28 @@ def test_sample_scenes_return_a_trace_of_the_action() -> None:
     assert results[1].trace is None
     assert trace is not None and len(trace.times) > 10
     assert trace.times == sorted(trace.times)
-    assert trace.robot_boxes[0].shape == (len(trace.links), 2, 3)
+    assert trace.link_poses[0].shape == (len(trace.links), 7)
     assert trace.toy_poses[0].shape == (7,)
+
+
+def test_robot_visuals_are_the_urdf_meshes_scaled_and_the_gripper_boxes() -> None:
+    visuals = robot_visuals(1.7, True)
+    for link in ("link_base", "link1", "link2", "link3", "link4", "link5", "link6"):
+        (mesh,) = visuals[link]
+        assert mesh.kind == "mesh" and mesh.mesh.endswith(".stl") and Path(mesh.mesh).is_file()
+        assert mesh.size == (1.7, 1.7, 1.7)
+    assert {v.kind for v in visuals["left_finger"] + visuals["gripper_base"]} == {"box"}
+    assert "left_finger" not in robot_visuals(1.7, False)
+
+
+def test_trace_link_poses_are_the_link_frames_the_meshes_hang_from() -> None:
+    trace = simulate_trials(job("lift", trace_scenes=1), 1, workers=1)[0].trace
+    poses = trace.link_poses[0]
+    base = poses[trace.links.index("link_base")]
+    np.testing.assert_allclose(base, [0, 0, 0, 0, 0, 0, 1], atol=1e-9)  # fixed at the origin
+    np.testing.assert_allclose(np.linalg.norm(poses[:, 3:], axis=1), 1.0, atol=1e-9)
+    tcp_height = [p[trace.links.index("gripper_base"), 2] for p in trace.link_poses]
+    assert max(tcp_height) - min(tcp_height) > 0.05  # the gripper moved during the action
 
 
 BIN = Path(sys.executable).parent
@@ -94,6 +116,16 @@ def test_stage_writes_trials_metrics_and_a_verified_recording(tmp_path, params) 
     verify = subprocess.run([str(BIN / "rerun"), "rrd", "verify",
                              str(recording)], capture_output=True, text=True)
     assert verify.returncode == 0, verify.stderr
+    printed = subprocess.run([str(BIN / "rerun"), "rrd", "print", str(recording)],
+                             capture_output=True, text=True, check=True).stdout
+    chunks = [line.split(" - ")[1:] for line in printed.splitlines() if line.startswith("Chunk(")]
+    logged = {(path, columns) for path, columns in chunks}
+    for link in ("link_base", "link1", "link2", "link3", "link4", "link5", "link6"):
+        # the link's STL mesh under its pose, not a box of its bounds
+        assert any(p == f"/world/robot/{link}/visual-0" and "Asset3D:blob" in c for p, c in logged)
+        assert any(p == f"/world/robot/{link}" and "Transform3D:quaternion" in c for p, c in logged)
+    assert not any(p.startswith("/world/robot/") and "Boxes3D" in c and "finger" not in p
+                   and "gripper" not in p for p, c in logged)
 
 
 def test_stage_reports_an_unknown_action_in_one_line(tmp_path, params) -> None:
