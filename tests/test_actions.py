@@ -75,8 +75,14 @@ def test_flat_bases_cannot_be_grasped_at_the_rim(sim) -> None:
 
 def test_outcome_does_not_depend_on_the_layout_label(sim) -> None:
     """Nothing reads the drawn layout (or the relation): the same poses, the same outcome."""
-    base = layout("board", "small cube", (0.8, 0.1), (0.8, 0.1), toy_z=0.03)
-    first = act(sim, "pull", base)
-    second = act(sim, "pull", dataclasses.replace(base, placement="beside"))
-    np.testing.assert_array_equal(first.toy_displacement, second.toy_displacement)
-    assert first.success == second.success
+    poses = layout("board", "small cube", (0.8, 0.1), (0.8, 0.1), toy_z=0.03)
+    outcomes, labels = [], []
+    for placement in ("ontop", "behind"):
+        scene = build_scene(sim, dataclasses.replace(poses, placement=placement))
+        assert scene.settled
+        labels.append(scene.placement)
+        outcomes.append(PROGRAMS["pull"](Trial(sim, scene, ACTION_SCHEMAS["pull"](), scene.arm)))
+    assert labels == ["ontop", "behind"]  # the label the scene (and trials.parquet) carries changed
+    np.testing.assert_array_equal(outcomes[0].toy_displacement, outcomes[1].toy_displacement)
+    assert outcomes[0].success == outcomes[1].success
+    assert outcomes[0].failure == outcomes[1].failure
