@@ -12,7 +12,7 @@ defaults:
   - train: default
   - evaluate: default
   - correlate: default
-  # The nine actions of DESIGN section 2, each composed into actions.<name>.
+  # The nine actions of docs/SPEC.md section 3, each composed into actions.<name>.
   - action@actions.pull: pull
   - action@actions.push: push
   - action@actions.lift: lift

@@ -1,4 +1,4 @@
-"""Ground-truth spatial relations of a scene's toy to its other object (DESIGN section 6).
+"""Ground-truth spatial relations of a scene's toy to its other object (docs/SPEC.md section 4).
 
 From the simulator's settled state only, never from perception; used for metrics and
 `correlate`, never to decide an action's outcome. The four labels are exclusive, tested in

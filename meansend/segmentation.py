@@ -1,6 +1,6 @@
 """Colour segmentation of Kinect frames and back-projection to per-object point clouds.
 
-The paper's simple method (DESIGN section 4): each object has a colour of a known palette,
+The paper's simple method (docs/SPEC.md section 6): each object has a colour of a known palette,
 so a pixel belongs to a role when its colour is nearest to that role's palette colour
 among all known colours (palette, table, floor, robot) and near enough. Colours are
 compared by chromaticity (r, g) = (R, G)/(R + G + B), which the renderer's lighting

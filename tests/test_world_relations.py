@@ -1,4 +1,4 @@
-"""Ground-truth relations from poses and contact (DESIGN section 6)."""
+"""Ground-truth relations from poses and contact (docs/SPEC.md section 4)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-# Relational histogram features (DESIGN section 5).
+# Relational histogram features (docs/SPEC.md section 7).
 d0: 0.01          # metres: s(d) = sign(d) ln(1 + |d| / d0)
 dmax: 2.0         # metres: |d| beyond this goes to the edge bins
 bins_1d: 50

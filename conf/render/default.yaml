@@ -1,4 +1,4 @@
-# The simulated Kinect v1 opposite the robot (DESIGN section 3).
+# The simulated Kinect v1 opposite the robot (docs/SPEC.md section 5).
 camera:
   position: [2.3, 0.0, 1.6]  # metres, robot frame
   target: [0.7, 0.0, 0.0]

@@ -1,4 +1,4 @@
-# The pybullet world (DESIGN section 1). Trials per action are scaled by the profile.
+# The pybullet world (docs/SPEC.md section 2). Trials per action are scaled by the profile.
 # Lengths in metres, times in seconds, speeds in m/s.
 trials: 300
 time_step: 0.004166666666666667  # 1/240 s
@@ -11,7 +11,7 @@ settle_attempts: 4               # a scene that does not settle is drawn again, 
 min_radius: 0.45                 # the other object's distance from the robot base ...
 max_radius: 1.15                 # ... (the arm reaches about 1.2 m)
 max_bearing_deg: 75.0            # ... and bearing from the robot's x axis
-workspace_radius: 1.8            # the half disc of the workspace (DESIGN section 1)
+workspace_radius: 1.8            # the half disc of the workspace (docs/SPEC.md section 2)
 beside_max_radius: 1.4           # toys placed `beside` lie anywhere out to here
 drop_height: 0.01                # objects are dropped from this far above their support
 arm_speed: 1.2                   # tcp speed of moves over the scene

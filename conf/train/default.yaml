@@ -1,4 +1,4 @@
-# Learning curves per state space (DESIGN section 7).
+# Learning curves per state space (docs/SPEC.md section 8).
 spaces: [pca, 1d, 2d, 3d]
 min_size: 10
 max_size: 3000   # training sizes are log-spaced from min_size to this, as the training pool allows

@@ -1,4 +1,4 @@
-"""The nine motor programs of DESIGN section 2, one module each, registered by name.
+"""The nine motor programs of docs/SPEC.md section 3, one module each, registered by name.
 
 `PROGRAMS[name](trial) -> Outcome` runs the motion on a settled scene and measures the
 outcome from the physics. A tenth action adds one module, one line here, one schema in

@@ -1,4 +1,4 @@
-"""Schema of the `featurize` section: log scaling, histogram layouts, method (DESIGN section 5)."""
+"""Schema of the `featurize` section: log scaling, histogram layouts, method (docs/SPEC.md section 7)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Schema of the `render` section: the simulated Kinect v1, its noise model and the lighting.
 
-Every noise term of DESIGN section 3 is its own subsection with an `enabled` switch, so a
+Every noise term of docs/SPEC.md section 5 is its own subsection with an `enabled` switch, so a
 term can be turned off (`render.noise.axial.enabled=false`) without touching the others.
 """
 

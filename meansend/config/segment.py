@@ -1,4 +1,4 @@
-"""Schema of the `segment` section: colour segmentation and back-projection (DESIGN section 4)."""
+"""Schema of the `segment` section: colour segmentation and back-projection (docs/SPEC.md section 6)."""
 
 from __future__ import annotations
 

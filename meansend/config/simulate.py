@@ -9,7 +9,7 @@ from meansend.config.checks import positive, require
 
 @dataclass
 class SimulateConfig:
-    """The pybullet world (DESIGN section 1); lengths in metres, times in seconds.
+    """The pybullet world (docs/SPEC.md section 2); lengths in metres, times in seconds.
 
     min_radius / max_radius / max_bearing_deg: where the `other` object is placed (distance
     from the robot base and bearing from its x axis); toys placed `beside` may lie anywhere

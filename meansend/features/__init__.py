@@ -1,4 +1,4 @@
-"""Relational features of an object pair: PCA state and relational histograms (DESIGN section 5).
+"""Relational features of an object pair: PCA state and relational histograms (docs/SPEC.md section 7).
 
 `relational_features(a, b)` is the public entry point; a is object A (the base, obstacle or
 rake: role `other`), b object B (the toy), both (N, 3) point clouds in the robot frame
@@ -66,7 +66,7 @@ def features_schema(config: FeaturizeConfig | None = None) -> pa.Schema:
 
 
 FEATURES_SCHEMA = features_schema()
-"""One row per scene with both clouds: the DESIGN defaults' sizes (300, 225, 1000)."""
+"""One row per scene with both clouds: the default bins' sizes (300, 225, 1000)."""
 
 
 @dataclass(frozen=True)

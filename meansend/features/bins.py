@@ -1,4 +1,4 @@
-"""The bin layouts of the relational histograms (DESIGN section 5), shared by both methods.
+"""The bin layouts of the relational histograms (docs/SPEC.md section 7), shared by both methods.
 
 Every histogram axis is uniform over a range of a transformed value: the signed log distance
 s(d) = sign(d) ln(1 + |d| / d0) (saturating at smax = s(dmax)) or an angle in [-pi, pi].

@@ -1,4 +1,4 @@
-"""The learner (DESIGN section 7): balance by COG distance, learning curves, metrics, phi.
+"""The learner (docs/SPEC.md section 8): balance by COG distance, learning curves, metrics, phi.
 
 The stages `balance`, `train`, `evaluate` and `correlate` are thin scripts over these
 modules: `spaces` (features as state-space matrices), `balance`, `estimators`, `curves`

@@ -1,4 +1,4 @@
-"""Balance by COG distance, and the held-out test split (DESIGN section 7).
+"""Balance by COG distance, and the held-out test split (docs/SPEC.md section 8).
 
 The test split is drawn first, stratified by outcome, so that no decision about the
 training pool looks at a test scene. Each part is then balanced on its own: every scene of

@@ -1,4 +1,4 @@
-"""Learning curves per state space, and the final models (DESIGN section 7).
+"""Learning curves per state space, and the final models (docs/SPEC.md section 8).
 
 A curve fits the configured classifier on stratified subsets of the balanced training pool,
 at sizes log-spaced from `min_size` up to `max_size` as the pool allows, `repeats` subsets

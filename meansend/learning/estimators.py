@@ -1,4 +1,4 @@
-"""Classifiers from config: any scikit-learn estimator named by `_target_` (DESIGN section 7)."""
+"""Classifiers from config: any scikit-learn estimator named by `_target_` (docs/SPEC.md section 8)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""State spaces (DESIGN section 5): the feature columns a learner sees, as matrices.
+"""State spaces (docs/SPEC.md section 7): the feature columns a learner sees, as matrices.
 
 `pca` is the 18 PCA values of the two objects; `1d`, `2d`, `3d` add one relational
 histogram each. The relation column is ground truth, read for metrics and `correlate`
@@ -55,7 +55,7 @@ class FeatureSet:
         return len(self.scene_id)
 
     def dimension(self, space: str) -> int:
-        """Number of columns of `space`: 18, 318, 243 or 1018 with DESIGN's bins."""
+        """Number of columns of `space`: 18, 318, 243 or 1018 with the default bins."""
         return sum(self.blocks[c].shape[1] for c in _COLUMNS[space])
 
     def matrix(self, space: str, rows: np.ndarray | None = None) -> np.ndarray:

@@ -30,7 +30,7 @@ SMAX = float(np.log1p(DMAX / D0))
 
 
 def _scaled(d: np.ndarray) -> np.ndarray:
-    """DESIGN's log scaling s(d) = sign(d) ln(1 + |d|/d0), clipped to the histogram range."""
+    """The features' log scaling s(d) = sign(d) ln(1 + |d|/d0), clipped to the histogram range."""
     return np.sign(d) * np.log1p(np.minimum(np.abs(d), DMAX) / D0)
 
 

@@ -1,4 +1,4 @@
-"""The Kinect v1 noise model of DESIGN section 3, as pure numpy functions of depth images.
+"""The Kinect v1 noise model of docs/SPEC.md section 5, as pure numpy functions of depth images.
 
 Inputs are noise-free depth images z (H, W) float32, metres (optical-frame z, NaN = no
 surface) and the surface angle theta (H, W) float32, radians, between the surface normal

@@ -1,4 +1,4 @@
-"""The pybullet world of DESIGN section 1: simulator, robot, the 29 objects, scenes.
+"""The pybullet world of docs/SPEC.md section 2: simulator, robot, the 29 objects, scenes.
 
 - `Simulator`: one pybullet DIRECT client (a context manager), the table and floor.
 - `meansend.world.objects`: the object catalogue (`OBJECTS`, `CATEGORIES`).

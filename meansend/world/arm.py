@@ -1,4 +1,4 @@
-"""`Arm`: the loaded robot and its naive motor primitives (DESIGN section 2).
+"""`Arm`: the loaded robot and its naive motor primitives (docs/SPEC.md section 3).
 
 Targets are tcp poses in the robot frame (metres, quaternions x, y, z, w); joint angles
 come from pybullet's `calculateInverseKinematics`, and the joints are driven to them under

@@ -1,4 +1,4 @@
-"""The 29 objects of DESIGN section 1, as parts in their own frame, with sizes and masses.
+"""The 29 objects of docs/SPEC.md section 2, as parts in their own frame, with sizes and masses.
 
 Frame of every object except the rakes: origin at the centre of its footprint on its bottom
 face, z up, so an upright object rests at z = 0. A rake's frame is its mount on the robot's

@@ -1,4 +1,4 @@
-"""The known object colours (DESIGN sections 1 and 3), assigned by role.
+"""The known object colours (docs/SPEC.md sections 2 and 5), assigned by role.
 
 A scene's `other` object takes a colour of `OTHER`, its toy one of `TOY`, drawn per scene;
 segmentation looks for these colours only. The table, floor and robot are grey or brown,

@@ -6,7 +6,7 @@ absolute. The xArm gripper of pybullet_data is a six-joint four-bar linkage held
 mimic joints, which pybullet does not simulate; it is replaced by a parallel gripper of two
 prismatic fingers of the same size class (opening 0.13 m). A `tcp` link sits between the
 fingertips (or at the flange, for the rake robot): it is the point the motor programs aim.
-Frame: the robot frame of DESIGN section 1 (base at the origin, x forward, z up), metres.
+Frame: the robot frame of docs/SPEC.md section 2 (base at the origin, x forward, z up), metres.
 """
 
 from __future__ import annotations

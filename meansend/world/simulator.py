@@ -4,7 +4,7 @@ One Simulator per worker (pybullet clients cannot be pickled), used as a context
 Every scene starts from `reset()`, which rebuilds the world from nothing: pybullet's
 saveState/restoreState is not deterministic, a fresh world is. Generated URDFs are written
 once per Simulator into a private temporary folder.
-Frame: the robot frame (DESIGN section 1): base at the origin on the table top (z = 0),
+Frame: the robot frame (docs/SPEC.md section 2): base at the origin on the table top (z = 0),
 x forward, y left, z up; metres, seconds, kg.
 """
 
