@@ -3,10 +3,10 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := .make
-# uv resolves and installs from PyPI as pip does: 37 s against pip's 92 s from an empty cache
-# on two cores. --compile-bytecode, as pip does by default: where PYTHONDONTWRITEBYTECODE is set
-# (CI machines, containers) Python would otherwise compile numpy, scipy, sklearn and the rest
-# again in every stage process (a default run took 1114 s without it, 952 s with it).
+# uv resolves and installs from PyPI as pip does, in less time (docs/SPEED.md).
+# --compile-bytecode, as pip does by default: where PYTHONDONTWRITEBYTECODE is set (CI
+# machines, containers) Python would otherwise compile numpy, scipy, sklearn and the rest
+# again in every stage process.
 UV_VERSION := 0.13.14
 
 .PHONY: setup repro tiny test lint clean

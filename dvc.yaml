@@ -3,9 +3,9 @@
 # featurize, balance, train), and fans out with `foreach` over `actions`; the cross-action
 # stages below read every action's outputs, so `dvc repro` (this file) runs all 56 stages.
 # Why one file a step: after every stage DVC re-reads and rewrites that stage's whole
-# dvc.lock; one lock for all 56 stages made that about 1 s a stage, and the tiny profile's
-# run 27-49% slower (247 s against 194 s, 260 s against 175 s, back to back). A stage in a
-# step file is named by its path: `dvc repro pipeline/render/dvc.yaml:render@lift`.
+# dvc.lock, and with one lock for all 56 stages that bookkeeping slowed every run
+# (docs/SPEED.md). A stage in a step file is named by its path:
+# `dvc repro pipeline/render/dvc.yaml:render@lift`.
 # Each per-action stage lists exactly the params it reads, so changing one action's params
 # makes only that action's chain (and the stages below) stale. Rerun recordings are
 # `cache: false` and no stage depends on them.

@@ -124,8 +124,8 @@ def _open(path: str | Path) -> pq.ParquetFile:
     if not path.is_file():
         raise ArtifactError(f"{path}: no such file (has the stage that makes it run?)")
     try:
-        # No pre-buffering: it reads whole row groups (32 frames, 75 MB unpacked) ahead into
-        # fresh buffers, which cost segment 3 s of page faults a file against 0.8 s without.
+        # No pre-buffering: it reads whole row groups (tens of frames) ahead into fresh
+        # buffers, whose page faults cost segment more than the reads they save.
         return pq.ParquetFile(path, pre_buffer=False)
     except (pa.ArrowException, OSError) as exc:
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__

@@ -34,7 +34,7 @@ def _lazy_chunks(items: Iterable[T], chunk_size: int) -> Iterator[list[T]]:
 def pool_size(workers: int, total: int | None, min_per_worker: int) -> int:
     """How many of `workers` to spawn for `total` items: each must get `min_per_worker` of them.
 
-    A spawned worker pays for its interpreter and imports (about a second here), so a few
+    A spawned worker pays for its interpreter and imports (docs/SPEED.md), so a few
     cheap items run faster in this process; 1 means no pool. `total` None: all `workers`.
     """
     if total is None:

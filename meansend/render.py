@@ -48,12 +48,12 @@ LAYOUT = ("depth: float32 little-endian (height, width) metres, optical-frame z,
           "2 toy; row-major, row 0 at the top")
 
 # Scenes per worker task; `imap_chunks` keeps a few chunks per worker in flight, so memory
-# stays bounded (about 2.5 MB a frame at 640 x 480). Row groups have a size of their own.
+# stays bounded (a 640 x 480 frame is a few MB). Row groups have a size of their own.
 SCENES_PER_CHUNK = 8
 FRAMES_PER_ROW_GROUP = 32
-# A frame takes 0.04 s (320 x 240) to 0.06 s (640 x 480) (benchmarks/render.py); a spawned
-# worker takes about a second to import, connect and build the robot. Fewer frames per
-# worker stay in this process.
+# A spawned worker must import, connect and build the robot before its first frame, which
+# costs as much as many frames (benchmarks/render.py): fewer frames than this per worker
+# stay in this process.
 SCENES_PER_WORKER = 24
 
 STATIC = ("table", "floor")  # the bodies that `static_background` draws once

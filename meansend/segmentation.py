@@ -34,8 +34,8 @@ from meansend.render import (
 from meansend.sensor.camera import Camera, backproject, project
 from meansend.world import palette
 
-# A frame takes about 15 ms and a spawned worker about 0.7 s to start: fewer frames per
-# worker than this run faster in this process.
+# A spawned worker's start-up costs as much as dozens of frames: fewer frames per worker
+# than this run faster in this process.
 FRAMES_PER_WORKER = 64
 
 POINTS_SCHEMA = pa.schema([

@@ -140,8 +140,8 @@ def simulate_chunk(job: SimulateJob, scene_ids: list[int]) -> list[TrialResult]:
         return [run_trial(sim, job, i) for i in scene_ids]
 
 
-# A trial takes about 0.1 s and a spawned worker about 0.5 s to start: fewer trials than this
-# per worker run faster in this process.
+# A spawned worker's start-up costs as much as several trials: fewer trials than this per
+# worker run faster in this process.
 TRIALS_PER_WORKER = 8
 
 

@@ -23,7 +23,7 @@ from meansend.parallel import map_chunks, pool_size
 log = logging.getLogger("featurize")
 
 ROLES = ("other", "toy")
-# A spawned worker takes over a second to import and load the compiled kernels, and in this
+# A spawned worker must import and load the compiled kernels first, and in this
 # process the kernels already run on every core: only many scenes per worker repay a pool.
 SCENES_PER_WORKER = 64
 TRIALS_COLUMNS = pa.schema([

@@ -30,8 +30,8 @@ GAUSSIAN_LEVELS = 1 << 16
 
 @functools.cache
 def _normal_quantiles() -> np.ndarray:
-    # the standard library's inverse CDF: 25 ms for the table, where importing scipy.special
-    # costs every render and segment process 0.4 s; the float32 table is the same
+    # the standard library's inverse CDF, not scipy.special's, which every render and segment
+    # process would otherwise import for this table alone; the float32 table is the same
     inverse = NormalDist().inv_cdf
     return np.array([inverse((i + 0.5) / GAUSSIAN_LEVELS) for i in range(GAUSSIAN_LEVELS)],
                     dtype=np.float64).astype(np.float32)
@@ -40,7 +40,8 @@ def _normal_quantiles() -> np.ndarray:
 def gaussian(rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
     """Standard normal draws of `shape`, float32, by inverse CDF on a 16-bit uniform.
 
-    Four times faster than `rng.standard_normal` for a frame's millions of draws; the law
+    Cheaper than `rng.standard_normal` for a frame's millions of draws (benchmarks/render.py
+    times the noise terms; docs/SPEED.md); the law
     differs from N(0, 1) only beyond 4.3 sigma (truncated) and in steps of 1/65536 of the CDF.
     """
     return _normal_quantiles()[rng.integers(0, GAUSSIAN_LEVELS, size=shape, dtype=np.uint16)]

@@ -42,7 +42,7 @@ class Simulator:
     """A pybullet world in DIRECT mode.
 
     visual: also load visual shapes (meshes, colours), which rendering needs and physics does
-    not; loading the xArm's visual meshes costs about 30 ms a scene.
+    not; loading the xArm's visual meshes adds to every scene's build.
     """
 
     def __init__(self, cfg: SimulateConfig, *, visual: bool = False) -> None:
