@@ -10,8 +10,8 @@ from pathlib import Path
 from meansend.stage import run_stage, stage_parser
 
 # A stage script: it writes its output, logs one line, and stands for a library that registers
-# an exit handler (as rerun does) and for module state that the interpreter's teardown would
-# finalise (its __del__ writes a file).
+# an exit handler (as rerun does) and for module state that the interpreter's teardown
+# finalises (its __del__ writes a file): every exit is Python's own.
 SCRIPT = textwrap.dedent("""
     import atexit, logging, sys
     from pathlib import Path
@@ -53,13 +53,13 @@ def _run(tmp_path: Path, *args: str) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=120)
 
 
-def test_a_successful_script_exits_0_after_the_exit_handlers_without_the_teardown(tmp_path):
+def test_a_successful_script_exits_0_after_its_exit_handlers_and_teardown(tmp_path):
     done = _run(tmp_path)
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "out.txt").read_text() == "written"
     assert "toy: wrote out.txt" in done.stderr
     assert (tmp_path / "library-exit-handler").read_text() == "ran"
-    assert not (tmp_path / "torn-down").exists()
+    assert (tmp_path / "torn-down").exists()
 
 
 def test_a_meansend_error_is_one_line_and_exit_status_2_with_the_usual_exit(tmp_path):
