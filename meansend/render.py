@@ -42,9 +42,9 @@ log = logging.getLogger("render")
 
 # Scenes per worker task; `imap_chunks` keeps a few chunks per worker in flight.
 SCENES_PER_CHUNK = 16
-# A spawned worker takes about a second to import, connect and build the robot, and draws
-# the table and floor once, against about a hundredth of a core-second a frame
-# (benchmarks/render.py): fewer frames per worker stay in this process.
+# A spawned worker must import, connect, build the robot and draw the table and floor once
+# before its first frame, which costs as much as many windowed frames (benchmarks/render.py):
+# fewer frames than this per worker stay in this process.
 SCENES_PER_WORKER = 128
 
 STATIC = ("table", "floor")  # the bodies that `static_background` draws once

@@ -1,6 +1,6 @@
 """Colour segmentation of Kinect frames and back-projection to per-object point clouds.
 
-The paper's simple method (DESIGN section 4): each object has a colour of a known palette,
+The paper's simple method (docs/SPEC.md section 6): each object has a colour of a known palette,
 so a pixel belongs to a role when its colour is nearest to that role's palette colour
 among all known colours (palette, table, floor, robot) and near enough. Colours are
 compared by chromaticity (r, g) = (R, G)/(R + G + B), which the renderer's lighting
@@ -29,8 +29,8 @@ from meansend.sensor.camera import Camera, Window, backproject, project
 from meansend.sensor.frames import LABELS, ROLES, DepthCodec, Frame, FrameWindow, iter_frames
 from meansend.world import palette
 
-# A frame's windows take a few core-milliseconds and a spawned worker about 0.7 s to start:
-# fewer frames per worker than this run faster in this process.
+# A spawned worker's start-up costs as much as hundreds of windowed frames: fewer frames per
+# worker than this run faster in this process.
 FRAMES_PER_WORKER = 256
 
 POINTS_SCHEMA = pa.schema([

@@ -1,4 +1,4 @@
-# Learning curves per state space (DESIGN section 7). The spaces: pca; the paper's extended
+# Learning curves per state space (docs/SPEC.md section 8). The spaces: pca; the paper's extended
 # spaces 1d, 2d, 3d (PCA + one histogram); the histograms alone; and two baselines, the
 # centroid distance alone and the ground-truth relation label (an oracle ceiling).
 spaces: [pca, 1d, 2d, 3d, hist1d, hist2d, hist3d, distance, relation]

@@ -1,4 +1,4 @@
-"""Balance by COG distance, and the held-out test split (DESIGN section 7).
+"""Balance by COG distance, and the held-out test split (docs/SPEC.md section 8).
 
 Scenes that hold an unseen object (`balance.unseen_objects`, a fixed partition of the 29
 objects) are set apart first: they form the `unseen` part, a second test set that measures
