@@ -9,7 +9,7 @@ from meansend.config.simulate import SimulateConfig
 from meansend.world import palette, rebuild
 from meansend.world.arm import Arm
 from meansend.world.objects import CATEGORIES, OBJECTS
-from meansend.world.robot import down
+from meansend.world.robot import compact_obj, down, robot_urdf
 from meansend.world.scene import Layout, build_scene
 from meansend.world.simulator import Simulator
 
@@ -115,6 +115,34 @@ def test_robot_base_and_objects_on_the_table_make_no_contact_pairs(sim) -> None:
                                       linkIndexA=link)
     lo, hi = c.getAABB(scene.bodies["toy"])
     assert scene.bodies["floor"] not in {b for b, _ in c.getOverlappingObjects(lo, hi) or ()}
+
+
+def test_compact_collision_meshes_give_the_robot_the_same_hulls(tmp_path) -> None:
+    """The compact copies of the xArm's collision meshes load as the same convex pieces
+    (the same vertices in every link, the same bounding boxes) as pybullet_data's files."""
+    full, compact = tmp_path / "full.urdf", tmp_path / "compact.urdf"
+    full.write_text(robot_urdf(1.7, gripper=True, visual=False))
+    compact.write_text(robot_urdf(1.7, gripper=True, visual=False, meshes=tmp_path))
+    assert full.read_text() != compact.read_text()
+    loaded = []
+    with Simulator(SimulateConfig()) as s:
+        c = s.client
+        for path in (full, compact):
+            body = c.loadURDF(str(path), (0, 0, 0), useFixedBase=True)
+            links = range(-1, c.getNumJoints(body))
+            loaded.append(([sorted(c.getMeshData(body, link)[1]) for link in links],
+                           [c.getAABB(body, link) for link in links]))
+    assert loaded[0] == loaded[1]
+    assert sum(len(v) for v in loaded[0][0]) > 1000
+
+
+def test_compact_obj_names_each_vertex_once_and_refuses_foreign_faces() -> None:
+    text = "o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\nf 2 3 4\n" \
+           "o b\nv 2 0 0\nv 3 0 0\nv 2 1 0\nf 5 6 7\nf 7 6 5\n"
+    assert compact_obj(text) == ("o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 4 4 4\n"
+                                 "o b\nv 2 0 0\nv 3 0 0\nv 2 1 0\nf 5 6 7\n")
+    with pytest.raises(ValueError, match="'b'"):
+        compact_obj(text.replace("f 7 6 5", "f 7 6 1"))
 
 
 def _layout(other="bowl", toy="die", toy_xy=(0.7, 0.0), toy_z=0.09) -> Layout:

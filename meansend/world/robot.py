@@ -2,7 +2,13 @@
 
 The URDF is generated from `xarm/xarm6_robot.urdf`: every length scaled by `scale` (so the
 reach is about 0.7 m * scale), masses by scale^3 and inertias by scale^5, mesh paths made
-absolute. The xArm gripper of pybullet_data is a six-joint four-bar linkage held together by
+absolute. Its collision meshes are convex pieces (one `o` group of an OBJ file each) whose
+faces name every vertex about six times; pybullet builds each piece's convex hull from every
+vertex its faces name, repeats included, and that hull computation was most of the robot's
+load time. So the generated URDF names compact copies (`compact_obj`): the same vertices, each
+named once, hence the same hulls (their vertices may be stored in another order, which can
+change which of two equally far vertices a contact query returns). The xArm gripper of
+pybullet_data is a six-joint four-bar linkage held together by
 mimic joints, which pybullet does not simulate; it is replaced by a parallel gripper of two
 prismatic fingers of the same size class (opening 0.13 m). A `tcp` link sits between the
 fingertips (or at the flange, for the rake robot): it is the point the motor programs aim.
@@ -11,7 +17,9 @@ Frame: the robot frame of DESIGN section 1 (base at the origin, x forward, z up)
 
 from __future__ import annotations
 
+import functools
 import math
+import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -69,8 +77,37 @@ def _gripper_xml(colour: str, visual: bool) -> str:
     ])
 
 
-def robot_urdf(scale: float, *, gripper: bool, visual: bool) -> str:
-    """The URDF text of the scaled arm, with the parallel gripper or with a bare flange."""
+def compact_obj(text: str) -> str:
+    """OBJ text with the vertices of `text`, in order, and faces that name each vertex of a
+    group once (the last one repeated to fill the last face). Raises ValueError for a group
+    whose faces do not name exactly its own vertices: its hull would not be the same."""
+    out, total = [], 0
+    for group in re.split(r"^o ", text, flags=re.MULTILINE)[1:]:
+        lines = group.splitlines()
+        vertices = [line for line in lines if line.startswith("v ")]
+        named = {int(token.split("/")[0]) for line in lines if line.startswith("f ")
+                 for token in line.split()[1:]}
+        own = list(range(total + 1, total + len(vertices) + 1))
+        if not vertices or named != set(own):
+            raise ValueError(f"OBJ group {lines[0]!r}: faces do not name exactly its vertices")
+        own += own[-1:] * (-len(own) % 3)
+        out += [f"o {lines[0]}", *vertices,
+                *(f"f {own[i]} {own[i + 1]} {own[i + 2]}" for i in range(0, len(own), 3))]
+        total += len(vertices)
+    return "\n".join(out) + "\n"
+
+
+@functools.cache
+def _compact_file(path: str) -> str:
+    """`compact_obj` of a file, once per process: every Simulator writes the same copies."""
+    return compact_obj(Path(path).read_text(encoding="utf-8"))
+
+
+def robot_urdf(scale: float, *, gripper: bool, visual: bool, meshes: Path | None = None) -> str:
+    """The URDF text of the scaled arm, with the parallel gripper or with a bare flange.
+
+    meshes: a folder to write compact copies of the collision meshes into (`compact_obj`),
+    which the URDF then names; None keeps pybullet_data's own files."""
     data = Path(pybullet_data.getDataPath())
     tree = ET.parse(data / "xarm" / "xarm6_robot.urdf")
     root = tree.getroot()
@@ -98,6 +135,13 @@ def robot_urdf(scale: float, *, gripper: bool, visual: bool) -> str:
             if element.tag == "inertia":
                 for key, value in element.attrib.items():
                     element.set(key, f"{float(value) * scale**5:.6g}")
+    if meshes is not None:
+        for mesh in root.findall("link/collision/geometry/mesh"):
+            source = Path(mesh.get("filename"))
+            target = meshes / f"compact-{source.name}"
+            if not target.exists():
+                target.write_text(_compact_file(str(source)), encoding="utf-8")
+            mesh.set("filename", str(target))
     for joint in root.findall("joint"):
         _scale_xyz(joint.find("origin"), scale)
         limit = joint.find("limit")

@@ -113,7 +113,7 @@ class Simulator:
     def load_robot(self, *, gripper: bool) -> tuple[int, RobotJoints]:
         """The scaled xArm6 at the origin (fixed base), all joints at zero."""
         path = self._urdf(("robot", gripper), lambda: robot_urdf(
-            self.cfg.robot_scale, gripper=gripper, visual=self.visual))
+            self.cfg.robot_scale, gripper=gripper, visual=self.visual, meshes=self._dir))
         body = self.client.loadURDF(path, (0.0, 0.0, 0.0), useFixedBase=True)
         joints = RobotJoints.of(self.client, body)
         # the base and the links welded to it cannot move, nor can the table: their contact
