@@ -1,4 +1,4 @@
-"""State spaces (docs/SPEC.md section 7): the feature columns a learner sees, as matrices.
+"""State spaces (docs/SPEC.md section 8): the feature columns a learner sees, as matrices.
 
 - `pca`: the 18 PCA values of the two objects.
 - `1d`, `2d`, `3d`: the paper's extended spaces, PCA plus one relational histogram each.
