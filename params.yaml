@@ -166,7 +166,7 @@ actions:
     push_distance: 0.3
     success_distance: 0.1
 simulate:
-  trials: 300
+  trials: 700
   time_step: 0.004166666666666667
   solver_iterations: 20
   robot_scale: 1.7

@@ -1,6 +1,6 @@
 # The pybullet world (docs/SPEC.md section 2). Trials per action are scaled by the profile.
 # Lengths in metres, times in seconds, speeds in m/s.
-trials: 300
+trials: 700
 time_step: 0.004166666666666667  # 1/240 s
 solver_iterations: 20
 robot_scale: 1.7                 # xArm6 lengths scaled: reach about 1.2 m
