@@ -20,7 +20,7 @@ class SimulateConfig:
     and retreats; strokes in contact with objects run at the programs' own speeds.
     """
 
-    trials: int = 300
+    trials: int = 700
     time_step: float = 1.0 / 240.0
     solver_iterations: int = 20
     robot_scale: float = 1.7
