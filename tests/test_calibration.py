@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import skops.io
 from fixtures.synthetic_features import synthetic_features
+from sklearn.ensemble import RandomForestClassifier
 
 from meansend.config.learning import TrainConfig
 from meansend.errors import ArtifactError, ConfigError
@@ -82,3 +83,18 @@ def test_load_model_refuses_types_outside_sklearn_numpy_scipy(tmp_path):
     skops.io.dump({"model": Counter("abc")}, tmp_path / "odd.skops")
     with pytest.raises(ArtifactError, match="odd.skops: refusing to load untrusted type"):
         load_model(tmp_path / "odd.skops")
+
+
+def test_a_saved_model_has_the_same_bytes_whenever_it_is_written(tmp_path):
+    import time
+
+    from meansend.learning.models import load_model, skops_bytes
+
+    x = np.random.default_rng(0).normal(size=(40, 3))
+    model = RandomForestClassifier(n_estimators=3, random_state=0).fit(x, x[:, 0] > 0)
+    first = skops_bytes(model)
+    time.sleep(2.1)  # zip entries carry a two-second clock
+    assert skops_bytes(model) == first
+    (tmp_path / "m.skops").write_bytes(first)
+    np.testing.assert_array_equal(load_model(tmp_path / "m.skops").predict_proba(x),
+                                  model.predict_proba(x))

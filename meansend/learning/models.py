@@ -12,7 +12,9 @@ well it did, and is what `meansend predict` reads first.
 
 from __future__ import annotations
 
+import io
 import logging
+import re
 import zipfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -167,6 +169,32 @@ def features_schema_id(featurize: Mapping[str, Any]) -> str:
     return f"{SCHEMA_VERSION}-{params_hash(dict(featurize))}"
 
 
+def skops_bytes(model: Any) -> bytes:
+    """`model` as a skops file whose bytes depend on the model alone. skops names each array's
+    entry, and marks each object (`"__id__"`), by its `id()`, and stamps every entry with the
+    time of writing: the ids are renumbered 0, 1, ... and the entries renamed 0.npy, 1.npy,
+    ... in the order the schema first names them, and dated 1980."""
+    written = zipfile.ZipFile(io.BytesIO(skops.io.dumps(model, compression=zipfile.ZIP_DEFLATED)))
+    schema = written.read("schema.json").decode()
+    arrays = sorted((e.filename for e in written.infolist() if e.filename != "schema.json"),
+                    key=lambda name: schema.find(f'"{name}"'))
+    names = {old: f"{i}{Path(old).suffix}" for i, old in enumerate(arrays)}
+    for old, new in names.items():
+        schema = schema.replace(f'"{old}"', f'"{new}"')
+    ids: dict[str, int] = {}
+    schema = re.sub(r'"__id__": (\d+)',
+                    lambda m: f'"__id__": {ids.setdefault(m.group(1), len(ids))}', schema)
+    out = io.BytesIO()
+    with zipfile.ZipFile(out, "w", compression=zipfile.ZIP_DEFLATED) as fixed:
+        entries = [("schema.json", schema.encode())]
+        entries += [(names[old], written.read(old)) for old in arrays]
+        for name, data in entries:
+            info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            fixed.writestr(info, data)
+    return out.getvalue()
+
+
 def save_models(directory: str | Path, models: Mapping[str, FinalModel], *, action: str,
                 spaces: Sequence[str], train: TrainConfig, features: FeatureSet, n_train: int,
                 featurize: Mapping[str, Any], params: str, default: str | None,
@@ -184,7 +212,7 @@ def save_models(directory: str | Path, models: Mapping[str, FinalModel], *, acti
             entry: dict[str, Any] = {"fitted": final is not None, "order": features.order(space),
                                      "n_features": features.dimension(space)}
             if final is not None:
-                skops.io.dump(final.model, tmp / f"{space}.skops", compression=zipfile.ZIP_DEFLATED)
+                (tmp / f"{space}.skops").write_bytes(skops_bytes(final.model))
                 entry.update({"file": f"{space}.skops", "n_train": n_train,
                               "calibration": final.calibration,
                               "test": dict(scores.get(space, {}))})
