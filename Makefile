@@ -9,7 +9,7 @@ STAMP := .make
 # again in every stage process.
 UV_VERSION := 0.13.14
 
-.PHONY: setup repro tiny test lint clean
+.PHONY: setup repro tiny paper test lint clean
 
 $(STAMP)/installed: pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -32,6 +32,10 @@ repro: setup
 # The whole pipeline on the tiny profile, as an experiment (params.yaml is left as it was).
 tiny: setup
 	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/dvc exp run -S profile=tiny
+
+# The paper's scale (conf/profile/paper.yaml), as an experiment: reports/paper/ (RUN.md there).
+paper: setup
+	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/dvc exp run -S profile=paper
 
 test: setup $(STAMP)/ray
 	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/python -m pytest -q

@@ -26,6 +26,7 @@ actions:
       near_gap: 0.08
       spread: 0.9
     wait_steps: 60
+    trials: null
     drag_distance: 0.25
     success_distance: 0.15
     margin: 0.045
@@ -42,6 +43,7 @@ actions:
       near_gap: 0.08
       spread: 0.9
     wait_steps: 60
+    trials: null
     push_distance: 0.25
     success_distance: 0.15
     margin: 0.045
@@ -58,6 +60,7 @@ actions:
       near_gap: 0.08
       spread: 0.9
     wait_steps: 60
+    trials: null
     grip_depth: 0.03
     min_tool_height: 0.008
     rim_inset: 0.006
@@ -76,6 +79,7 @@ actions:
       near_gap: 0.08
       spread: 0.9
     wait_steps: 180
+    trials: null
     grip_depth: 0.03
     min_tool_height: 0.008
     rim_inset: 0.006
@@ -95,6 +99,7 @@ actions:
       near_gap: 0.08
       spread: 0.9
     wait_steps: 60
+    trials: null
     grip_depth: 0.04
     min_tool_height: 0.008
     lift_height: 0.2
@@ -111,6 +116,7 @@ actions:
       near_gap: 0.08
       spread: 0.9
     wait_steps: 60
+    trials: null
     grip_depth: 0.04
     min_tool_height: 0.008
     carry_height: 0.25
@@ -127,6 +133,7 @@ actions:
       near_gap: 0.08
       spread: 0.9
     wait_steps: 60
+    trials: null
     push_distance: 0.3
     max_toy_motion: 0.05
     margin: 0.03
@@ -143,6 +150,7 @@ actions:
       near_gap: 0.08
       spread: 0.9
     wait_steps: 60
+    trials: null
     hold_height: 0.12
     head_side: far
     tine_clearance: 0.005
@@ -160,6 +168,7 @@ actions:
       near_gap: 0.08
       spread: 0.9
     wait_steps: 60
+    trials: null
     hold_height: 0.12
     head_side: near
     tine_clearance: 0.005

@@ -23,7 +23,7 @@ def main(args: argparse.Namespace) -> None:
     cfg = load_params(args.params)
     job = SimulateJob(cfg.seed, args.action, cfg.action(args.action), cfg.simulate,
                       trace_scenes=cfg.rerun.samples)
-    results = simulate_trials(job, cfg.simulate.trials, workers=args.workers)
+    results = simulate_trials(job, cfg.trials(args.action), workers=args.workers)
     table = trials_table(results)
     params = stamp_params(cfg, "simulate", args.action)
     write_table(args.out, table, params=params, metadata={"meansend.action": args.action})

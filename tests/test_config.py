@@ -49,12 +49,23 @@ def test_profiles_compose_and_validate(profile, tmp_path):
     assert cfg.profile == profile
 
 
+def _composed(tmp_path: Path, *overrides: str) -> Config:
+    path = tmp_path / "params.yaml"
+    path.write_text(compose_params(ROOT / "conf", list(overrides), plugins_path=ROOT))
+    return load_params(path)
+
+
 def test_profiles_scale_the_run(tmp_path):
     trials = {}
     for profile in ("tiny", "default", "paper"):
-        text = compose_params(ROOT / "conf", [f"profile={profile}"], plugins_path=ROOT)
-        trials[profile] = yaml.safe_load(text)["simulate"]["trials"]
-    assert trials["tiny"] < trials["default"] < trials["paper"]
+        cfg = _composed(tmp_path, f"profile={profile}")
+        trials[profile] = sorted(cfg.trials(action) for action in cfg.actions)
+    assert trials["tiny"][-1] < trials["default"][0] <= trials["default"][-1] < trials["paper"][0]
+
+
+def test_an_action_s_own_trials_override_simulate_trials(tmp_path):
+    cfg = _composed(tmp_path, "simulate.trials=7", "actions.pour.trials=11")
+    assert cfg.trials("pour") == 11 and cfg.trials("lift") == 7
 
 
 @pytest.mark.parametrize(("override", "message"), [
@@ -233,6 +244,7 @@ def test_a_key_missing_from_conf_fails_composition(tmp_path):
 @pytest.mark.parametrize(("override", "message"), [
     ("actions.lift.lift_height=-1", "actions.lift.lift_height: must be > 0, got -1.0"),
     ("simulate.trials=0", "simulate.trials: "),
+    ("actions.pour.trials=0", "actions.pour.trials: must be >= 1"),
     ("actions.unobstruct.partner=table", "actions.unobstruct.partner: must be one of"),
 ])
 def test_range_errors_fail_composition(override, message):

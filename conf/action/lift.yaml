@@ -13,6 +13,7 @@ placement:            # mixture weights of the scene layouts (normalised)
   near_gap: 0.08      # ... its footprint at most this far (m) from the other's
   spread: 0.9         # ontop/inside toys land within this share of the room left on top (in it)
 wait_steps: 60
+trials: null          # this action's trials (null: simulate.trials)
 grip_depth: 0.03       # fingertips this far below the base's top ...
 min_tool_height: 0.008 # ... but never lower than this above the table
 rim_inset: 0.006       # the grasp aims this far inside the base's near edge

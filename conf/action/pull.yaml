@@ -13,6 +13,7 @@ placement:            # mixture weights of the scene layouts (normalised)
   near_gap: 0.08      # ... its footprint at most this far (m) from the other's
   spread: 0.9         # ontop/inside toys land within this share of the room left on top (in it)
 wait_steps: 60         # at most this many physics steps after the motion (fewer at rest)
+trials: null          # this action's trials (null: simulate.trials)
 drag_distance: 0.25    # metres
 success_distance: 0.15 # the toy moved at least this far towards the robot
 margin: 0.045          # the closed gripper this far beyond the base's far edge

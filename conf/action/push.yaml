@@ -13,6 +13,7 @@ placement:            # mixture weights of the scene layouts (normalised)
   near_gap: 0.08      # ... its footprint at most this far (m) from the other's
   spread: 0.9         # ontop/inside toys land within this share of the room left on top (in it)
 wait_steps: 60
+trials: null          # this action's trials (null: simulate.trials)
 push_distance: 0.25
 success_distance: 0.15 # the toy moved at least this far away from the robot
 margin: 0.045          # the closed gripper this far before the base's near edge

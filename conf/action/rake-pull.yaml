@@ -13,6 +13,7 @@ placement:            # mixture weights of the scene layouts (normalised)
   near_gap: 0.08      # ... its footprint at most this far (m) from the other's
   spread: 0.9         # (no ontop or inside scenes here)
 wait_steps: 60
+trials: null          # this action's trials (null: simulate.trials)
 hold_height: 0.12     # the rake's tines this far above the table in the scene
 head_side: far        # `behind` scenes put the head beyond the toy
 tine_clearance: 0.005 # the stroke runs with the tines this far above the table

@@ -13,6 +13,7 @@ placement:            # mixture weights of the scene layouts (normalised)
   near_gap: 0.08      # ... its footprint at most this far (m) from the other's
   spread: 0.9         # (no ontop or inside scenes here)
 wait_steps: 60
+trials: null          # this action's trials (null: simulate.trials)
 hold_height: 0.12
 head_side: near       # `behind` scenes put the head between the robot and the toy
 tine_clearance: 0.005

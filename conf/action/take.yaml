@@ -13,6 +13,7 @@ placement:            # mixture weights of the scene layouts (normalised)
   near_gap: 0.08      # ... its footprint at most this far (m) from the other's
   spread: 0.9         # ontop/inside toys land within this share of the room left on top (in it)
 wait_steps: 60
+trials: null          # this action's trials (null: simulate.trials)
 grip_depth: 0.04
 min_tool_height: 0.008
 lift_height: 0.20

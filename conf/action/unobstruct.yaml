@@ -13,6 +13,7 @@ placement:            # mixture weights of the scene layouts (normalised)
   near_gap: 0.08      # ... its footprint at most this far (m) from the other's
   spread: 0.9         # (no ontop or inside scenes here)
 wait_steps: 60
+trials: null          # this action's trials (null: simulate.trials)
 push_distance: 0.30
 max_toy_motion: 0.05  # the toy moved less than this
 margin: 0.03          # the closed gripper this far from the obstacle's side

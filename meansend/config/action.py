@@ -65,11 +65,15 @@ class ActionConfig:
     placement: PlacementConfig = field(default_factory=PlacementConfig)
     wait_steps: int = 60  # at most this many physics steps after the motion (fewer once
     # both objects rest), before the outcome is measured
+    trials: int | None = None  # this action's trials; None: `simulate.trials`. The paper
+    # profile sets it per action, as each action's balanced pool grows at its own rate
 
     def __post_init__(self) -> None:
         require(self.partner in PARTNERS, "partner",
                 f"must be one of {', '.join(PARTNERS)}, got {self.partner!r}")
         require(self.wait_steps >= 0, "wait_steps", f"must be >= 0, got {self.wait_steps}")
+        require(self.trials is None or self.trials >= 1, "trials",
+                f"must be >= 1 (or null: simulate.trials), got {self.trials}")
 
     def _positive(self, *names: str) -> None:
         for name in names:

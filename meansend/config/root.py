@@ -69,3 +69,8 @@ class Config:
         require(name in self.actions, f"actions.{name}",
                 f"unknown action (known: {', '.join(self.actions)})")
         return self.actions[name]
+
+    def trials(self, name: str) -> int:
+        """Trials of action `name`: its own `trials`, else `simulate.trials`."""
+        own = self.action(name).trials
+        return self.simulate.trials if own is None else own
