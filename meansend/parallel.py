@@ -27,6 +27,7 @@ from meansend.errors import MeansendError
 
 T = TypeVar("T")
 R = TypeVar("R")
+H = TypeVar("H")  # a handle to a submitted chunk
 
 
 def _lazy_chunks(items: Iterable[T], chunk_size: int) -> Iterator[list[T]]:
@@ -99,20 +100,37 @@ def imap_chunks(fn: Callable[[list[T]], list[R]], items: Iterable[T], *, workers
             return
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            pending: deque[tuple[Future, int]] = deque()
-            todo = chunks
-            for chunk in todo:
-                pending.append((pool.submit(fn, chunk), len(chunk)))
-                if len(pending) >= workers * in_flight:
-                    break
-            while pending:
-                future, size = pending.popleft()
-                result = future.result()
-                for chunk in todo:
-                    pending.append((pool.submit(fn, chunk), len(chunk)))
-                    break
+            for result, size in sliding_window(lambda chunk: pool.submit(fn, chunk),
+                                               Future.result, chunks, workers * in_flight,
+                                               cancel=Future.cancel):
                 bar.update(size)
                 yield result
+
+
+def sliding_window(submit: Callable[[list[T]], H], get: Callable[[H], list[R]],
+                   chunks: Iterator[list[T]], window: int,
+                   cancel: Callable[[H], object] | None = None) -> Iterator[tuple[list[R], int]]:
+    """(result, len(chunk)) for each of `chunks`, in order: each chunk is `submit`ted (a
+    handle: a pool's future, a Ray object ref) and its result taken with `get`, oldest first,
+    with at most `window` chunks pending, so memory stays bounded however many chunks come.
+    On a failure or an early stop, `cancel` (if given) is called on each pending handle."""
+    pending: deque[tuple[H, int]] = deque()
+    try:
+        for chunk in chunks:
+            pending.append((submit(chunk), len(chunk)))
+            if len(pending) >= window:
+                break
+        while pending:
+            handle, size = pending.popleft()
+            result = get(handle)
+            for chunk in chunks:
+                pending.append((submit(chunk), len(chunk)))
+                break
+            yield result, size
+    finally:
+        if cancel is not None:
+            for handle, _ in pending:
+                cancel(handle)
 
 
 def map_chunks(fn: Callable[[list[T]], list[R]], items: Iterable[T], *, workers: int, desc: str,

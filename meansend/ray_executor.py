@@ -16,11 +16,11 @@ from __future__ import annotations
 import logging
 import os
 import socket
-from collections import deque
 from collections.abc import Callable, Iterator
 from typing import Any, TypeVar
 
 from meansend.errors import MeansendError
+from meansend.parallel import sliding_window
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -116,22 +116,9 @@ def imap_ray(fn: Callable[[list[T]], list[R]], chunks: Iterator[list[T]], *, wor
     cpus = max(1, int(ray.cluster_resources().get("CPU", workers)))
     run_chunk = _remote(ray)
     fn_ref = ray.put(fn)
-    pending: deque[tuple[Any, int]] = deque()
-    try:
-        for chunk in chunks:
-            pending.append((run_chunk.remote(fn_ref, chunk), len(chunk)))
-            if len(pending) >= cpus * in_flight:
-                break
-        while pending:
-            ref, size = pending.popleft()
-            result = _get(ray, ref, desc)
-            for chunk in chunks:
-                pending.append((run_chunk.remote(fn_ref, chunk), len(chunk)))
-                break
-            yield result, size
-    finally:
-        for ref, _ in pending:  # a failure or an early stop: nothing left running for it
-            ray.cancel(ref)
+    yield from sliding_window(lambda chunk: run_chunk.remote(fn_ref, chunk),
+                              lambda ref: _get(ray, ref, desc), chunks, cpus * in_flight,
+                              cancel=ray.cancel)  # nothing left running after a failure
 
 
 def _get(ray: Any, ref: Any, desc: str) -> Any:

@@ -10,8 +10,8 @@ from sklearn.ensemble import RandomForestClassifier
 
 from meansend.config.learning import TrainConfig
 from meansend.errors import ArtifactError, ConfigError
-from meansend.learning.calibration import brier, expected_calibration_error
 from meansend.learning.curves import FitResult
+from meansend.learning.metrics import brier, ece
 from meansend.learning.models import calibration_plan, default_space, fit_final, load_model
 from meansend.learning.spaces import features_from_table
 
@@ -23,12 +23,12 @@ def test_brier_and_ece_by_hand():
     probability = np.array([0.9, 0.1, 0.6, 0.4])
     assert brier(label, probability) == pytest.approx((0.01 + 0.01 + 0.16 + 0.16) / 4)
     # bins: 0.1 -> [0.1, 0.2) (0 of 1 succeed), 0.4 -> (0 of 1), 0.6 -> (1 of 1), 0.9 -> (1 of 1)
-    assert expected_calibration_error(label, probability) == pytest.approx(
+    assert ece(label, probability) == pytest.approx(
         (0.1 + 0.4 + 0.4 + 0.1) / 4)
-    assert expected_calibration_error(np.array([True, False]), np.array([0.5, 0.5])) == 0.0
-    assert expected_calibration_error(np.array([True]), np.array([1.0])) == 0.0  # last bin
+    assert ece(np.array([True, False]), np.array([0.5, 0.5])) == 0.0
+    assert ece(np.array([True]), np.array([1.0])) == 0.0  # last bin
     assert np.isnan(brier(np.zeros(0, bool), np.zeros(0)))
-    assert np.isnan(expected_calibration_error(np.zeros(0, bool), np.zeros(0)))
+    assert np.isnan(ece(np.zeros(0, bool), np.zeros(0)))
 
 
 def test_calibration_plans_fall_back_when_the_pool_is_small():

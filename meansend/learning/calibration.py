@@ -1,4 +1,4 @@
-"""Calibration of the final models on held-out training scenes; Brier score and ECE.
+"""Calibration of the final models on held-out training scenes, scored by Brier and ECE.
 
 A forest's vote fractions rank scenes well but are not probabilities (they shrink towards
 0.5 and move in steps of 1/trees). A one-dimensional map from votes to probabilities
@@ -18,8 +18,7 @@ from sklearn.calibration import CalibratedClassifierCV
 from sklearn.frozen import FrozenEstimator
 from sklearn.model_selection import StratifiedKFold
 
-NAN = float("nan")
-ECE_BINS = 10
+from meansend.learning.metrics import brier, ece
 
 
 def calibrate(model: Any, x: np.ndarray, label: np.ndarray, method: str) -> Any:
@@ -42,30 +41,9 @@ def fit_calibrated(estimator: Any, x: np.ndarray, label: np.ndarray, method: str
     return calibrated, calibrated.calibrated_classifiers_[0].estimator
 
 
-def brier(label: np.ndarray, probability: np.ndarray) -> float:
-    """Mean squared error of P(success) (n,) against outcomes (n,) bool; NaN when n = 0."""
-    label = np.asarray(label, dtype=np.float64)
-    return float(np.mean((np.asarray(probability, np.float64) - label) ** 2)) if len(label) else NAN
-
-
-def expected_calibration_error(label: np.ndarray, probability: np.ndarray,
-                               bins: int = ECE_BINS) -> float:
-    """ECE: the scene-weighted mean |observed success rate - mean P(success)| over `bins`
-    equal-width bins of [0, 1] (a probability of exactly 1 falls in the last); NaN when n = 0."""
-    label = np.asarray(label, dtype=np.float64)
-    probability = np.asarray(probability, dtype=np.float64)
-    if not len(label):
-        return NAN
-    which = np.minimum((probability * bins).astype(int), bins - 1)
-    count = np.bincount(which, minlength=bins)
-    gap = np.abs(np.bincount(which, label, bins) - np.bincount(which, probability, bins))
-    return float(gap.sum() / count.sum())
-
-
 def calibration_scores(label: np.ndarray, before: np.ndarray, after: np.ndarray) -> dict[str, Any]:
     """Test-split Brier score and ECE of the uncalibrated and calibrated probabilities."""
     return {"n_test": int(len(label)),
             "brier_before": brier(label, before), "brier_after": brier(label, after),
-            "ece_before": expected_calibration_error(label, before),
-            "ece_after": expected_calibration_error(label, after)}
+            "ece_before": ece(label, before), "ece_after": ece(label, after)}
 

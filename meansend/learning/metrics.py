@@ -32,8 +32,14 @@ def score(label: np.ndarray, probability: np.ndarray, threshold: float = 0.5) ->
         "accuracy": float(np.mean(predicted == label)),
         "balanced_accuracy": float(np.mean(recalls)),
         "roc_auc": _roc_auc(label, probability) if both else NAN,
-        "brier": float(np.mean((probability - label) ** 2)),
+        "brier": brier(label, probability),
     }
+
+
+def brier(label: np.ndarray, probability: np.ndarray) -> float:
+    """Mean squared error of P(success) (n,) against outcomes (n,) bool; NaN when n = 0."""
+    label = np.asarray(label, dtype=np.float64)
+    return float(np.mean((np.asarray(probability, np.float64) - label) ** 2)) if len(label) else NAN
 
 
 def _roc_auc(label: np.ndarray, probability: np.ndarray) -> float:
@@ -109,13 +115,18 @@ def calibration_bins(label: np.ndarray, probability: np.ndarray,
 
 
 def ece(label: np.ndarray, probability: np.ndarray, bins: int = 10) -> float:
-    """Expected calibration error: sum over equal-width bins of (share of scenes) x
-    |observed success rate - mean probability|; 0 for perfect calibration, NaN if empty."""
-    if len(label) == 0:
+    """Expected calibration error: sum over equal-width bins of [0, 1] (a probability of
+    exactly 1 in the last) of (share of scenes) x |observed success rate - mean probability|;
+    0 for perfect calibration, NaN if empty."""
+    label = np.asarray(label, dtype=np.float64)
+    probability = np.asarray(probability, dtype=np.float64)
+    if not len(label):
         return NAN
-    count, mean, rate = calibration_bins(label, probability, bins)
-    full = count > 0
-    return float(np.sum(count[full] * np.abs(rate[full] - mean[full])) / count.sum())
+    index = np.clip((probability * bins).astype(np.int64), 0, bins - 1)
+    count = np.bincount(index, minlength=bins)
+    # per bin |successes - sum of probabilities| = count x |rate - mean probability|
+    gap = np.abs(np.bincount(index, label, bins) - np.bincount(index, probability, bins))
+    return float(gap.sum() / count.sum())
 
 
 def resample_counts(n: int, replicates: int, rng: np.random.Generator) -> np.ndarray:
