@@ -41,12 +41,11 @@ from meansend.features.table import TRIALS_COLUMNS, featurize
 from meansend.learning.curves import probability_of_success
 from meansend.learning.models import (
     CARD,
-    ORACLE_SPACES,
     features_schema_id,
     load_model,
     read_card,
 )
-from meansend.learning.spaces import FeatureSet, features_from_table
+from meansend.learning.spaces import ORACLE, FeatureSet, features_from_table
 from meansend.segmentation import POINTS_SCHEMA
 from meansend.sensor.frames import ROLES
 
@@ -148,12 +147,12 @@ def choose_space(card: Mapping[str, Any], action: str, space: str | None, source
             raise ArtifactError(f"{source}: {action} has no fitted model (too few balanced "
                                 "scenes of both outcomes)")
         return space
-    if space in ORACLE_SPACES:
+    if space in ORACLE:
         raise MeansendError(f"--space {space}: the {space!r} space reads the ground-truth "
                             "relation, which a novel scene does not have")
     if space not in spaces:
         raise MeansendError(f"--space {space}: unknown space for {action} "
-                            f"(known: {', '.join(s for s in spaces if s not in ORACLE_SPACES)})")
+                            f"(known: {', '.join(s for s in spaces if s not in ORACLE)})")
     if not spaces[space].get("fitted"):
         raise ArtifactError(f"{source}: {action} has no {space} model ({spaces[space].get('reason')})")
     return space

@@ -30,6 +30,7 @@ from meansend.artifacts import read_table
 from meansend.errors import ArtifactError
 from meansend.learning.curves import CURVE_PREDICTIONS_SCHEMA
 from meansend.learning.metrics import (
+    brier,
     calibration_bins,
     ece,
     learning_auc,
@@ -172,7 +173,7 @@ def summarise_action(parts: dict[str, PartArrays], spaces: list[str], *, action:
             summary.spaces[s].unseen = {
                 "n_test": len(unseen.label), "accuracy": _round(correct.mean()),
                 "accuracy_ci95": _interval(reps, level),
-                "brier": _round(float(np.mean((p - unseen.label) ** 2))),
+                "brier": _round(brier(unseen.label, p)),
                 "gap": _round(seen.metrics["accuracy"] - correct.mean()),
                 "gap_ci95": _interval(gap, level)}
     return summary
@@ -187,7 +188,7 @@ def _summarise_space(test: PartArrays, space: str, repeats: np.ndarray, scenes: 
     for i, n in enumerate(test.sizes):
         low, high = percentile_interval(per_size[i], level)
         means = {"accuracy": float(correct[i].mean()),
-                 "brier": float(np.mean((probability[i] - label) ** 2))}
+                 "brier": brier(label, probability[i])}
         points.append(CurvePoint(int(n), means["accuracy"], low, high, means,
                                  probability.shape[1]))
     final, auc_reps = probability[-1], np.mean(per_size, axis=0)

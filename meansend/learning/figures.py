@@ -57,10 +57,7 @@ def learning_curves_figure(curves: dict[str, dict[str, list[CurvePoint]]], path:
     from matplotlib import ticker
 
     actions = list(curves)
-    columns = 3
-    rows = max(1, math.ceil(len(actions) / columns))
-    fig, axes = plt.subplots(rows, columns, figsize=(4.3 * columns, 3.3 * rows), squeeze=False,
-                             sharey=True)
+    fig, axes = _action_grid(plt, len(actions), (4.3, 3.3), sharey=True)
     for ax, action in zip(axes.flat, actions, strict=False):
         drawn = False
         for i, (space, points) in enumerate(curves[action].items()):
@@ -92,8 +89,6 @@ def learning_curves_figure(curves: dict[str, dict[str, list[CurvePoint]]], path:
         if not drawn:
             ax.text(0.5, 0.5, "no curve\n(too few balanced scenes)", ha="center", va="center",
                     transform=ax.transAxes, color="grey")
-    for ax in axes.flat[len(actions):]:
-        ax.set_visible(False)
     for ax in axes[-1]:
         ax.set_xlabel("training scenes (log)")
     for ax in axes[:, 0]:
@@ -128,6 +123,18 @@ def relations_figure(phi: dict[str, dict[str, float]], path: str | Path, space: 
     plt.close(fig)
 
 
+def _action_grid(plt, panels: int, size: tuple[float, float], **share: bool):
+    """(figure, (rows, 3) axes) with one panel (`size` inches) per action, row by row; the
+    panels beyond `panels` hidden."""
+    columns = 3
+    rows = max(1, math.ceil(panels / columns))
+    fig, axes = plt.subplots(rows, columns, figsize=(size[0] * columns, size[1] * rows),
+                             squeeze=False, **share)
+    for ax in axes.flat[panels:]:
+        ax.set_visible(False)
+    return fig, axes
+
+
 def _legend_on_top(fig, axes, title: str) -> None:
     handles, labels = [], []
     for ax in axes.flat:
@@ -148,10 +155,7 @@ def reliability_figure(bins: dict[str, dict[str, tuple]], path: str | Path) -> N
     space; the diagonal is perfect calibration. Bins with fewer than 5 scenes are not drawn."""
     plt = _pyplot()
     actions = list(bins)
-    columns = 3
-    rows = max(1, math.ceil(len(actions) / columns))
-    fig, axes = plt.subplots(rows, columns, figsize=(4.0 * columns, 3.3 * rows), squeeze=False,
-                             sharex=True, sharey=True)
+    fig, axes = _action_grid(plt, len(actions), (4.0, 3.3), sharex=True, sharey=True)
     for ax, action in zip(axes.flat, actions, strict=False):
         ax.plot([0, 1], [0, 1], color="black", linewidth=0.6, linestyle=":")
         for space, value in bins[action].items():
@@ -166,8 +170,6 @@ def reliability_figure(bins: dict[str, dict[str, tuple]], path: str | Path) -> N
         ax.set_ylim(0, 1)
         ax.set_title(action)
         ax.grid(True, alpha=0.25)
-    for ax in axes.flat[len(actions):]:
-        ax.set_visible(False)
     for ax in axes[-1]:
         ax.set_xlabel("mean predicted P(success) in the bin")
     for ax in axes[:, 0]:
@@ -184,10 +186,7 @@ def unseen_figure(seen: dict[str, dict[str, dict]], unseen: dict[str, dict[str, 
     (filled) and on the unseen-object scenes (open), each with its interval."""
     plt = _pyplot()
     actions = list(seen)
-    columns = 3
-    rows = max(1, math.ceil(len(actions) / columns))
-    fig, axes = plt.subplots(rows, columns, figsize=(4.4 * columns, 3.2 * rows), squeeze=False,
-                             sharey=True)
+    fig, axes = _action_grid(plt, len(actions), (4.4, 3.2), sharey=True)
     for ax, action in zip(axes.flat, actions, strict=False):
         spaces = list(seen[action])
         for i, space in enumerate(spaces):
@@ -210,8 +209,6 @@ def unseen_figure(seen: dict[str, dict[str, dict]], unseen: dict[str, dict[str, 
         n_unseen = next((m["n_test"] for m in unseen.get(action, {}).values() if m), 0)
         ax.set_title(f"{action} (test {n_seen}, unseen {n_unseen})", fontsize=9)
         ax.grid(True, axis="y", alpha=0.25)
-    for ax in axes.flat[len(actions):]:
-        ax.set_visible(False)
     for ax in axes[:, 0]:
         ax.set_ylabel("accuracy, largest size")
     _legend_on_top(fig, axes, f"filled: test scenes of seen objects; open: scenes with an "

@@ -39,9 +39,6 @@ log = logging.getLogger(__name__)
 
 CARD = "card.json"
 CARD_VERSION = 1
-# A novel scene has no ground-truth relation: a space built from it is an oracle for the
-# learning curves only, never a model to predict with.
-ORACLE_SPACES = ORACLE  # spaces read from ground truth: a novel scene has none
 # What a saved model may be made of: skops refuses every other type on load.
 TRUSTED_MODULES = ("sklearn.", "numpy.", "scipy.")
 
@@ -134,7 +131,7 @@ def default_space(curve: Sequence[FitResult], spaces: Sequence[str],
     """The fitted, non-oracle space of best learning AUC (the mean over training sizes of the
     mean test accuracy over repeats, as `evaluate` computes it); ties go to the earlier space
     of `spaces`, and a curve without scores to the first such space."""
-    candidates = [s for s in spaces if s in fitted and s not in ORACLE_SPACES]
+    candidates = [s for s in spaces if s in fitted and s not in ORACLE]
     if not candidates:
         return None
     best, best_auc = candidates[0], -np.inf
