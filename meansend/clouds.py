@@ -14,7 +14,6 @@ import numpy as np
 
 from meansend.artifacts import atomic_path
 from meansend.errors import MeansendError
-from meansend.sensor.camera import CameraPose
 
 SUFFIXES = (".ply", ".pcd", ".npy")
 # A cloud wider than this is not a tabletop object in metres: most likely millimetres.
@@ -99,11 +98,6 @@ def write_cloud(path: str | Path, points: np.ndarray) -> None:
                 np.save(f, points)
         else:
             raise CloudError(f"{path}: unknown point-cloud format {path.suffix!r}")
-
-
-def to_robot_frame(points: np.ndarray, pose: CameraPose) -> np.ndarray:
-    """Camera optical-frame points (N, 3) metres as robot-frame points, by `pose`."""
-    return points @ pose.rotation.T + pose.position
 
 
 def check_cloud(points: np.ndarray, source: str, workspace_radius: float) -> np.ndarray:

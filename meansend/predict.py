@@ -32,7 +32,7 @@ from meansend.capture import (
     read_depth,
     read_pose,
 )
-from meansend.clouds import CloudError, check_cloud, read_cloud, to_robot_frame
+from meansend.clouds import CloudError, check_cloud, read_cloud
 from meansend.config import to_dataclass
 from meansend.config.featurize import FeaturizeConfig
 from meansend.config.segment import SegmentConfig
@@ -68,7 +68,7 @@ def scene_from_clouds(toy: str | Path, other: str | Path, *, workspace_radius: f
     for role, path in (("other", other), ("toy", toy)):
         points = read_cloud(path)
         if camera_pose is not None:
-            points = to_robot_frame(points, camera_pose)
+            points = camera_pose.to_robot(points)
         clouds[role] = check_cloud(points, str(path), workspace_radius)
     return Scene(clouds)
 

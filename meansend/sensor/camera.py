@@ -114,6 +114,10 @@ class CameraPose:
     target: np.ndarray
     up: np.ndarray
 
+    def to_robot(self, points: np.ndarray) -> np.ndarray:
+        """Optical-frame points (N, 3) metres as robot-frame points (N, 3)."""
+        return points @ self.rotation.T + self.position
+
     def to_json(self) -> str:
         return json.dumps({"position": self.position.tolist(), "rotation": self.rotation.tolist(),
                            "target": self.target.tolist(), "up": self.up.tolist()}, sort_keys=True)
@@ -207,7 +211,7 @@ def backproject(depth: np.ndarray, mask: np.ndarray, camera: Camera) -> np.ndarr
     rows, cols = np.nonzero(mask & np.isfinite(depth))
     z = depth[rows, cols].astype(np.float64)
     local = np.stack([(cols - k.cx) / k.fx * z, (rows - k.cy) / k.fy * z, z], axis=1)
-    return local @ camera.pose.rotation.T + camera.pose.position
+    return camera.pose.to_robot(local)
 
 
 def project(points: np.ndarray, camera: Camera) -> tuple[np.ndarray, np.ndarray]:
