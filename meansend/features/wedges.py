@@ -6,14 +6,14 @@ cross(e, d) = P_e(b) - P_e(a) with the projection P_e(p) = e_u p_v - e_v p_u, so
 count is the number of pairs with P_k(a) <= P_k(b) and P_k+1(a) > P_k+1(b): a sweep over the
 points in P_k order with a Fenwick tree over the P_k+1 ranks of a. The first and last sector
 follow atan2's convention on the negative u axis (angle +pi, the last bin); (nearly)
-coincident pairs are recounted apart.
+coincident pairs are recounted apart. With an even bin count only half of the sectors are
+swept: the opposite half follows from half-plane counts (`_opposite_sectors`).
 """
 
 from __future__ import annotations
 
 import numba
 import numpy as np
-from scipy.spatial import cKDTree
 
 from meansend.features.bins import Axis
 
@@ -31,46 +31,55 @@ def sector_counts(au: np.ndarray, av: np.ndarray, bu: np.ndarray, bv: np.ndarray
     # the edges at -pi, 0 and pi must project exactly onto -v, v and -v
     cos[np.abs(cos) < 1e-12] = 0.0
     sin[np.abs(sin) < 1e-12] = 0.0
-    # with an even bin count, edge k + n/2 is edge k turned by pi: its projections are the
-    # negated ones, sorted in reverse, so half of the sorting is saved
-    rows = n // 2 + 1 if n % 2 == 0 else n + 1
-    if n % 2 == 0:
-        cos[rows:], sin[rows:] = -cos[1:rows], -sin[1:rows]
-    pa = cos[:, None] * av[None, :] - sin[:, None] * au[None, :]
-    pb = cos[:, None] * bv[None, :] - sin[:, None] * bu[None, :]
-    counts = _sweep_all(pa, pb, _sorted_rows(pa, rows), _sorted_rows(pb, rows))
-    _correct_near_pairs(counts, au, av, bu, bv, pa, pb, axis)
+    if n % 2:
+        pa = cos[:, None] * av[None, :] - sin[:, None] * au[None, :]
+        pb = cos[:, None] * bv[None, :] - sin[:, None] * bu[None, :]
+        counts = _sweep_all(pa, pb, np.argsort(pa, axis=1), np.argsort(pb, axis=1), n)
+        _correct_near_pairs(counts, au, av, bu, bv, pa, pb, axis)
+        return counts
+    # With an even bin count, edge k + n/2 is edge k turned by pi: its projections are the
+    # negated ones. So only edges 0 .. n/2 are projected and sorted, only the first half of
+    # the sectors is swept, and each sector k + n/2 follows from sector k and two
+    # half-plane counts (`_opposite_sectors`).
+    h = n // 2
+    pa = cos[:h + 1, None] * av[None, :] - sin[:h + 1, None] * au[None, :]
+    pb = cos[:h + 1, None] * bv[None, :] - sin[:h + 1, None] * bu[None, :]
+    order_a, order_b = np.argsort(pa, axis=1), np.argsort(pb, axis=1)
+    counts = np.zeros(n, np.int64)
+    counts[:h] = _sweep_all(pa, pb, order_a, order_b, n)
+    counts[h:] = _opposite_sectors(pa, pb, order_a, order_b, counts[:h])
+    full = (np.concatenate([pa, -pa[1:]]), np.concatenate([pb, -pb[1:]]))
+    _correct_near_pairs(counts, au, av, bu, bv, *full, axis)
     return counts
 
 
-def _sorted_rows(p: np.ndarray, rows: int) -> np.ndarray:
-    """The argsort of each row of p; rows past `rows` negate earlier ones (reversed order)."""
-    order = np.empty(p.shape, np.int64)
-    order[:rows] = np.argsort(p[:rows], axis=1)
-    order[rows:] = order[1:p.shape[0] - rows + 1][:, ::-1]
-    return order
-
-
 def _correct_near_pairs(counts: np.ndarray, au: np.ndarray, av: np.ndarray, bu: np.ndarray,
-                        bv: np.ndarray, pa: np.ndarray, pb: np.ndarray, axis: Axis) -> None:
+                        bv: np.ndarray, pa, pb, axis: Axis) -> None:
     """Recount, by atan2, the pairs too close for their projections' signs to be trusted.
 
     P_e(b) - P_e(a) carries a rounding error of about 1e-16 of the coordinates; for a pair
     much farther apart than that the error can only move it across the edge it lies on, but
     a (nearly) coincident pair could fall in several sectors or none (d = 0 in all those
-    whose conditions hold with equality). Such pairs are found with a k-d tree, the sweep's
-    verdicts on them taken back and their bins computed from d itself.
+    whose conditions hold with equality). Such pairs (within `radius` in the plane) are
+    found by a binary search on a's sorted u, the sweep's verdicts on them taken back and
+    their bins computed from d itself. pa, pb: (n + 1, N) and (n + 1, M), every edge's
+    projections.
     """
     scale = max(1.0, float(np.abs(np.concatenate([au, av, bu, bv])).max()))
-    tree = cKDTree(np.stack([au, av], 1))
-    queries = np.stack([bu, bv], 1)
     radius = 1e-9 * scale
-    rows = np.flatnonzero(tree.query_ball_point(queries, r=radius, return_length=True))
+    order = np.argsort(au, kind="stable")
+    su = au[order]
+    lo = np.searchsorted(su, bu - radius, side="left")
+    hi = np.searchsorted(su, bu + radius, side="right")
+    rows = np.flatnonzero(hi > lo)
     if not len(rows):
         return
-    near = tree.query_ball_point(queries[rows], r=radius)
-    j = np.repeat(rows, [len(n) for n in near])
-    i = np.concatenate([np.asarray(n, dtype=np.int64) for n in near])
+    j = np.repeat(rows, hi[rows] - lo[rows])
+    i = order[np.concatenate([np.arange(lo[r], hi[r]) for r in rows])]
+    near = (bu[j] - au[i]) ** 2 + (bv[j] - av[i]) ** 2 <= radius ** 2
+    i, j = i[near], j[near]
+    if not len(i):
+        return
     p_a, p_b = pa[:, i], pb[:, j]
     lower = p_b[:-1] >= p_a[:-1]
     lower[0] = p_b[0] > p_a[0]
@@ -80,12 +89,71 @@ def _correct_near_pairs(counts: np.ndarray, au: np.ndarray, av: np.ndarray, bu: 
     np.add.at(counts, axis.bin(np.arctan2(bv[j] - av[i], bu[j] - au[i])), 1)
 
 
+@numba.njit(cache=True)
+def _opposite_sectors(pa, pb, order_a, order_b, first):
+    """Sectors h .. 2h - 1 (h = n/2) from sectors 0 .. h - 1 (`first`), edges 0 .. h.
+
+    Write s_r for how pb_r compares with pa_r (<, = or >) for a pair, on edge r. Sector k
+    (k < h) holds the pairs with s_k in {>, =} (> for k = 0) and s_k+1 = <; its opposite
+    m = k + h, on the negated edges, those with s_k in {<, =} and s_k+1 = > (or =, for the
+    last sector). Counting over all pairs,
+        c_m = L_k - B_k + c_k - [k >= 1] #(s_k = =, s_k+1 = <) - [k < h - 1] #(s_k <= , s_k+1 = =)
+    with L_k = #(pb_k <= pa_k), B_k = #(pb_k+1 < pa_k+1): two half-plane counts, from the
+    sorted projections in linear time, and pairs of exactly equal projections, which are
+    rare and visited one by one.
+    """
+    h = pa.shape[0] - 1
+    n_a = pa.shape[1]
+    out = np.zeros(h, np.int64)
+    for k in range(h):
+        sa, sb = pa[k][order_a[k]], pb[k][order_b[k]]
+        ta, tb = pa[k + 1][order_a[k + 1]], pb[k + 1][order_b[k + 1]]
+        less_equal = 0  # L_k: for each b, the a at or above it
+        r = 0
+        for t in range(sb.size):
+            while r < n_a and sa[r] < sb[t]:
+                r += 1
+            less_equal += n_a - r
+        below = 0  # B_k: for each b, the a strictly above it on edge k + 1
+        r = 0
+        for t in range(tb.size):
+            while r < n_a and ta[r] <= tb[t]:
+                r += 1
+            below += n_a - r
+        c = less_equal - below + first[k]
+        if k >= 1:
+            c -= _equal_pairs(sa, sb, order_a[k], order_b[k], pa[k + 1], pb[k + 1], -1)
+        if k < h - 1:
+            c -= _equal_pairs(ta, tb, order_a[k + 1], order_b[k + 1], pa[k], pb[k], 0)
+        out[k] = c
+    return out
+
+
+@numba.njit(cache=True)
+def _equal_pairs(sa, sb, order_a, order_b, qa, qb, want):
+    """#pairs with equal sorted values sa == sb and, on the other edge, qb < qa (want -1)
+    or qb <= qa (want 0). sa, sb ascending; order_*: their argsorts; qa, qb unsorted."""
+    total = 0
+    r = 0
+    for t in range(sb.size):
+        while r < sa.size and sa[r] < sb[t]:
+            r += 1
+        e = r
+        while e < sa.size and sa[e] == sb[t]:
+            qj = qb[order_b[t]]
+            qi = qa[order_a[e]]
+            if qj < qi or (want == 0 and qj == qi):
+                total += 1
+            e += 1
+    return total
+
+
 @numba.njit(parallel=True, cache=True)
-def _sweep_all(pa, pb, order_a, order_b):
-    """Sector counts from each edge's projections (rows) of a and b and their argsorts."""
-    n = pa.shape[0] - 1
-    out = np.zeros(n, np.int64)
-    for k in numba.prange(n):
+def _sweep_all(pa, pb, order_a, order_b, n):
+    """Counts of sectors 0 .. rows - 2 of `n`, from the projections (rows) of a and b on
+    their edges and their argsorts."""
+    out = np.zeros(pa.shape[0] - 1, np.int64)
+    for k in numba.prange(pa.shape[0] - 1):
         # sector 0 starts at -pi exclusive, the last ends at +pi inclusive (atan2's +pi)
         out[k] = _wedge(pa[k][order_a[k]], pb[k][order_b[k]], order_a[k], order_b[k],
                         pa[k + 1][order_a[k + 1]], pb[k + 1][order_b[k + 1]], order_a[k + 1],
