@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import logging
+from concurrent.futures import ThreadPoolExecutor
 
 from meansend.stage import run_stage, stage_parser
 
@@ -45,13 +47,18 @@ def main(args: argparse.Namespace) -> None:
     fits = plan_fits(data.pool_label, train.spaces, action=args.action, seed=cfg.seed,
                      min_size=train.min_size, max_size=train.max_size, sizes=train.sizes,
                      repeats=train.repeats)
-    curve = learning_curves(data, fits, train.estimator, workers=args.workers)
+    fit = functools.partial(fit_final, features, pool, train, action=args.action, seed=cfg.seed)
+    # With workers, the final models are fitted in a thread of this process while the
+    # workers fit the curves (this process would only wait for them); the same models.
+    with ThreadPoolExecutor(max_workers=1) as thread:
+        pending = thread.submit(fit) if args.workers > 1 else None
+        curve = learning_curves(data, fits, train.estimator, workers=args.workers)
+    final = pending.result() if pending is not None else fit()
     write_text(args.curve, curve_csv(curve))
     params = stamp_params(cfg, "train", args.action)
     write_table(args.curve_predictions, curve_predictions_table(curve, data), params=params,
                 metadata={"meansend.action": args.action})
 
-    final = fit_final(features, pool, train, action=args.action, seed=cfg.seed)
     models = {space: m.model for space, m in final.items()}
     scores = held_out_scores(final, features, test)
     featurize = section_hash_input(cfg, "featurize")

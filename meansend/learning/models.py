@@ -60,6 +60,8 @@ class FinalModel:
     model: Any
     raw: Any
     calibration: dict[str, Any]
+    file: bytes
+    """`model` as a skops file (`skops_bytes`): what `save_models` writes."""
 
 
 def calibration_split(label: np.ndarray, fraction: float, rng: np.random.Generator
@@ -95,7 +97,8 @@ def calibration_plan(label: np.ndarray, train: TrainConfig,
 def fit_final(features: FeatureSet, pool_rows: np.ndarray, train: TrainConfig, *, action: str,
               seed: int) -> dict[str, FinalModel]:
     """space -> FinalModel fitted on `pool_rows` (all spaces on the same scenes, with one
-    random_state). A pool without both outcomes fits nothing and gives an empty mapping."""
+    random_state), each with its skops file. A pool without both outcomes fits nothing and
+    gives an empty mapping."""
     label = features.success[pool_rows]
     if len(pool_rows) == 0 or label.all() or not label.any():
         log.warning("%s: the training pool has %d scenes and not both outcomes: no final models",
@@ -122,7 +125,8 @@ def fit_final(features: FeatureSet, pool_rows: np.ndarray, train: TrainConfig, *
             model = calibrate(raw, x[cal], label[cal], plan["method"])
             n_fit, n_cal = len(fit), len(cal)
         models[space] = FinalModel(model, raw, {"method": plan["method"], "folds": plan["folds"],
-                                                "n_fit": n_fit, "n_calibration": n_cal})
+                                                "n_fit": n_fit, "n_calibration": n_cal},
+                                   skops_bytes(model))
     return models
 
 
@@ -209,7 +213,7 @@ def save_models(directory: str | Path, models: Mapping[str, FinalModel], *, acti
             entry: dict[str, Any] = {"fitted": final is not None, "order": features.order(space),
                                      "n_features": features.dimension(space)}
             if final is not None:
-                (tmp / f"{space}.skops").write_bytes(skops_bytes(final.model))
+                (tmp / f"{space}.skops").write_bytes(final.file)
                 entry.update({"file": f"{space}.skops", "n_train": n_train,
                               "calibration": final.calibration,
                               "test": dict(scores.get(space, {}))})
