@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 import pyarrow as pa
+import pyarrow.compute as pc
 
 from meansend.artifacts import unique_ids
 from meansend.config.featurize import FeaturizeConfig
@@ -61,16 +62,19 @@ def scene_clouds(points: pa.Table, source: str) -> tuple[list[SceneClouds], list
     ids = points.column("scene_id").to_numpy()
     if not len(ids):
         return [], []
-    roles = np.asarray(points.column("role").to_numpy(zero_copy_only=False), dtype=object)
-    unknown = sorted(set(np.unique(roles)) - set(ROLES))
+    role = points.column("role")
+    unknown = sorted(set(pc.unique(role).to_pylist()) - set(ROLES))
     if unknown:
         raise ArtifactError(f"{source}: unknown role {unknown[0]!r} (expected other, toy)")
+    # the roles compared in Arrow, not as a million Python strings
+    toy = pc.equal(role, "toy").to_numpy(zero_copy_only=False)
     xyz = np.stack([points.column(c).to_numpy().astype(np.float64) for c in "xyz"], axis=1)
     order = np.argsort(ids, kind="stable")
     scene_ids, starts = np.unique(ids[order], return_index=True)
     scenes, missing = [], []
     for scene_id, rows in zip(scene_ids, np.split(order, starts[1:]), strict=True):
-        clouds = {role: xyz[rows[roles[rows] == role]] for role in ROLES}
+        is_toy = toy[rows]
+        clouds = {"other": xyz[rows[~is_toy]], "toy": xyz[rows[is_toy]]}
         if all(len(c) for c in clouds.values()):
             scenes.append(SceneClouds(int(scene_id), clouds["other"], clouds["toy"]))
         else:
