@@ -54,7 +54,7 @@ def sector_counts(au: np.ndarray, av: np.ndarray, bu: np.ndarray, bv: np.ndarray
 
 
 def _correct_near_pairs(counts: np.ndarray, au: np.ndarray, av: np.ndarray, bu: np.ndarray,
-                        bv: np.ndarray, pa, pb, axis: Axis) -> None:
+                        bv: np.ndarray, pa: np.ndarray, pb: np.ndarray, axis: Axis) -> None:
     """Recount, by atan2, the pairs too close for their projections' signs to be trusted.
 
     P_e(b) - P_e(a) carries a rounding error of about 1e-16 of the coordinates; for a pair
@@ -150,8 +150,8 @@ def _equal_pairs(sa, sb, order_a, order_b, qa, qb, want):
 
 @numba.njit(parallel=True, cache=True)
 def _sweep_all(pa, pb, order_a, order_b, n):
-    """Counts of sectors 0 .. rows - 2 of `n`, from the projections (rows) of a and b on
-    their edges and their argsorts."""
+    """Counts of the sectors between consecutive edges of those given (rows of pa, pb: the
+    projections of a and b; order_*: their argsorts), of an axis of `n` sectors."""
     out = np.zeros(pa.shape[0] - 1, np.int64)
     for k in numba.prange(pa.shape[0] - 1):
         # sector 0 starts at -pi exclusive, the last ends at +pi inclusive (atan2's +pi)
