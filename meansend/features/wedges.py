@@ -31,30 +31,25 @@ def sector_counts(au: np.ndarray, av: np.ndarray, bu: np.ndarray, bv: np.ndarray
     # the edges at -pi, 0 and pi must project exactly onto -v, v and -v
     cos[np.abs(cos) < 1e-12] = 0.0
     sin[np.abs(sin) < 1e-12] = 0.0
-    if n % 2:
-        pa = cos[:, None] * av[None, :] - sin[:, None] * au[None, :]
-        pb = cos[:, None] * bv[None, :] - sin[:, None] * bu[None, :]
-        counts = _sweep_all(pa, pb, np.argsort(pa, axis=1), np.argsort(pb, axis=1), n)
-        _correct_near_pairs(counts, au, av, bu, bv, pa, pb, axis)
-        return counts
     # With an even bin count, edge k + n/2 is edge k turned by pi: its projections are the
     # negated ones. So only edges 0 .. n/2 are projected and sorted, only the first half of
     # the sectors is swept, and each sector k + n/2 follows from sector k and two
     # half-plane counts (`_opposite_sectors`).
-    h = n // 2
-    pa = cos[:h + 1, None] * av[None, :] - sin[:h + 1, None] * au[None, :]
-    pb = cos[:h + 1, None] * bv[None, :] - sin[:h + 1, None] * bu[None, :]
+    mirrored = n % 2 == 0
+    rows = n // 2 + 1 if mirrored else n + 1
+    pa = cos[:rows, None] * av[None, :] - sin[:rows, None] * au[None, :]
+    pb = cos[:rows, None] * bv[None, :] - sin[:rows, None] * bu[None, :]
     order_a, order_b = np.argsort(pa, axis=1), np.argsort(pb, axis=1)
-    counts = np.zeros(n, np.int64)
-    counts[:h] = _sweep_all(pa, pb, order_a, order_b, n)
-    counts[h:] = _opposite_sectors(pa, pb, order_a, order_b, counts[:h])
-    full = (np.concatenate([pa, -pa[1:]]), np.concatenate([pb, -pb[1:]]))
-    _correct_near_pairs(counts, au, av, bu, bv, *full, axis)
+    swept = _sweep_all(pa, pb, order_a, order_b, n)
+    counts = np.concatenate([swept, _opposite_sectors(pa, pb, order_a, order_b, swept)]) \
+        if mirrored else swept
+    _correct_near_pairs(counts, au, av, bu, bv, pa, pb, axis, mirrored)
     return counts
 
 
 def _correct_near_pairs(counts: np.ndarray, au: np.ndarray, av: np.ndarray, bu: np.ndarray,
-                        bv: np.ndarray, pa: np.ndarray, pb: np.ndarray, axis: Axis) -> None:
+                        bv: np.ndarray, pa: np.ndarray, pb: np.ndarray, axis: Axis,
+                        mirrored: bool) -> None:
     """Recount, by atan2, the pairs too close for their projections' signs to be trusted.
 
     P_e(b) - P_e(a) carries a rounding error of about 1e-16 of the coordinates; for a pair
@@ -62,8 +57,8 @@ def _correct_near_pairs(counts: np.ndarray, au: np.ndarray, av: np.ndarray, bu: 
     a (nearly) coincident pair could fall in several sectors or none (d = 0 in all those
     whose conditions hold with equality). Such pairs (within `radius` in the plane) are
     found by a binary search on a's sorted u, the sweep's verdicts on them taken back and
-    their bins computed from d itself. pa, pb: (n + 1, N) and (n + 1, M), every edge's
-    projections.
+    their bins computed from d itself. pa, pb: the projections of a (N,) and b (M,) on the
+    edges, all n + 1, or, `mirrored`, edges 0 .. n/2 (the others negate edges 1 .. n/2).
     """
     scale = max(1.0, float(np.abs(np.concatenate([au, av, bu, bv])).max()))
     radius = 1e-9 * scale
@@ -81,6 +76,8 @@ def _correct_near_pairs(counts: np.ndarray, au: np.ndarray, av: np.ndarray, bu: 
     if not len(i):
         return
     p_a, p_b = pa[:, i], pb[:, j]
+    if mirrored:
+        p_a, p_b = np.concatenate([p_a, -p_a[1:]]), np.concatenate([p_b, -p_b[1:]])
     lower = p_b[:-1] >= p_a[:-1]
     lower[0] = p_b[0] > p_a[0]
     upper = p_b[1:] < p_a[1:]
