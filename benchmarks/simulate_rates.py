@@ -1,13 +1,23 @@
 """Success by relation of a fresh simulate run against the reports committed at a revision.
 
     .venv/bin/python benchmarks/simulate_rates.py [--rev HEAD] [--trials 300] [--workers 2]
-        [--actions pull,push] [--params params.yaml]
+        [--actions pull,push] [--params params.yaml] [--baseline data/simulate]
 
 Runs `--trials` trials of each action with the library (as the stage does, without writing
 anything) and prints, per action and relation, the committed `reports/simulate/<a>.json`
 rate of revision `--rev` beside the new one. Cells with at least 30 trials on both sides
 that differ by more than 0.05 are marked `!!`; the last line gives the largest difference.
 A change to the physics or the motor programs should keep every marked cell explained.
+
+Trajectories are chaotic: a change of the last bit of one joint target flips a few outcomes
+in every action, so even a change with no effect moves some cells by about 0.05 at 700
+trials. `--baseline DIR` (the old run's `<a>/trials.parquet`, e.g. `data/simulate` after a
+`make repro` of the old code) compares scene by scene instead: the old rates are those of
+the same scenes, and each cell also gives the outcomes lost and gained among the scenes in
+it for both runs, and McNemar's exact two-sided p of the difference (a binomial test of the
+lost among the flipped). A change is chance when the flips go both ways about equally; a
+marked cell whose p is below 0.05 over the number of cells compared (Bonferroni) is marked
+`!! systematic`. The last lines give the largest difference, the smallest p and the flips.
 """
 
 from __future__ import annotations
@@ -15,6 +25,10 @@ from __future__ import annotations
 import argparse
 import json
 import subprocess
+from pathlib import Path
+
+import pyarrow.parquet as pq
+from scipy.stats import binomtest
 
 from meansend.config import load_params
 from meansend.simulate import SimulateJob, report, simulate_trials, trials_table
@@ -29,6 +43,57 @@ def committed(rev: str, action: str) -> dict:
     return json.loads(text)
 
 
+def paired(old, new) -> dict[str, dict[str, int]]:
+    """Per relation of the old run: its scenes (`trials`) that the new run also has with the
+    same relation (`both`), their successes in the old and the new run, and the outcomes
+    lost and gained. old, new: tables with scene_id, relation and success."""
+    before = {s: (r, ok) for s, r, ok in zip(*(old.column(c).to_pylist()
+                                                for c in ("scene_id", "relation", "success")),
+                                              strict=True)}
+    cells: dict[str, dict[str, int]] = {}
+    for scene, rel, ok in zip(*(new.column(c).to_pylist()
+                                for c in ("scene_id", "relation", "success")), strict=True):
+        if scene not in before:
+            continue
+        old_rel, old_ok = before[scene]
+        cell = cells.setdefault(old_rel, dict.fromkeys(
+            ("trials", "both", "old", "new", "lost", "gained"), 0))
+        cell["trials"] += 1
+        if rel != old_rel:
+            continue
+        cell["both"] += 1
+        cell["old"] += int(old_ok)
+        cell["new"] += int(ok)
+        cell["lost"] += int(old_ok and not ok)
+        cell["gained"] += int(ok and not old_ok)
+    return cells
+
+
+def mcnemar_p(lost: int, gained: int) -> float:
+    """Exact two-sided p of `lost` against `gained` flips under no change (1.0 for none)."""
+    flips = lost + gained
+    return binomtest(lost, flips, 0.5).pvalue if flips else 1.0
+
+
+def compare_paired(action: str, old, new) -> list[tuple[str, int, float, float, int, int]]:
+    """(relation, scenes, delta, p, lost, gained) of the cells with at least MIN_TRIALS
+    scenes of the same relation in both runs; prints the action's line."""
+    rows, text = [], []
+    for rel, c in paired(old, new).items():
+        if not c["both"]:
+            continue
+        delta = (c["new"] - c["old"]) / c["both"]
+        p = mcnemar_p(c["lost"], c["gained"])
+        if c["both"] >= MIN_TRIALS:
+            rows.append((rel, c["both"], delta, p, c["lost"], c["gained"]))
+        moved = c["trials"] - c["both"]
+        text.append(f"{rel} {c['old']}/{c['both']} -> {c['new']}/{c['both']} ({delta:+.3f}; "
+                    f"-{c['lost']} +{c['gained']}, p {p:.2g}"
+                    + (f"; {moved} settled in another relation" if moved else "") + ")")
+    print(f"{action:<11} " + " | ".join(text), flush=True)
+    return rows
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rev", default="HEAD", help="the git revision of the old reports")
@@ -36,9 +101,13 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--actions", default="", help="comma-separated (default: all)")
     parser.add_argument("--params", default="params.yaml")
+    parser.add_argument("--baseline", type=Path, default=None,
+                        help="the old run's trials (<a>/trials.parquet): compare scene by scene")
     args = parser.parse_args()
     cfg = load_params(args.params)
     actions = args.actions.split(",") if args.actions else list(cfg.actions)
+    if args.baseline is not None:
+        return main_paired(args, cfg, actions)
     worst = 0.0
     for action in actions:
         old = committed(args.rev, action)
@@ -59,6 +128,32 @@ def main() -> None:
         print(f"{action:<11} {old['success_rate']:.3f} -> {new['success_rate']:.3f} | "
               + " | ".join(cells), flush=True)
     print(f"largest difference in cells with >= {MIN_TRIALS} trials: {worst:.3f}")
+
+
+def main_paired(args, cfg, actions: list[str]) -> None:
+    rows = []
+    for action in actions:
+        path = args.baseline / action / "trials.parquet"
+        old = pq.read_table(path, columns=["scene_id", "relation", "success"])
+        job = SimulateJob(cfg.seed, action, cfg.action(action), cfg.simulate)
+        new = trials_table(simulate_trials(job, args.trials, workers=args.workers))
+        rows += [(action, *row) for row in compare_paired(action, old, new)]
+    if not rows:
+        print(f"no cell with >= {MIN_TRIALS} scenes in both runs")
+        return
+    alpha = 0.05 / len(rows)
+    for action, rel, n, delta, p, lost, gained in rows:
+        if abs(delta) > TOLERANCE:
+            verdict = "systematic" if p < alpha else "chance"
+            print(f"!! {action} {rel}: {delta:+.3f} of {n} scenes, -{lost} +{gained}, "
+                  f"p {p:.2g}: {verdict}")
+    worst = max(rows, key=lambda r: abs(r[3]))
+    least = min(rows, key=lambda r: r[4])
+    flips = sum(r[5] + r[6] for r in rows)
+    scenes = sum(r[2] for r in rows)
+    print(f"{len(rows)} cells with >= {MIN_TRIALS} scenes: largest difference {worst[3]:+.3f} "
+          f"({worst[0]} {worst[1]}); smallest p {least[4]:.2g} ({least[0]} {least[1]}; "
+          f"Bonferroni level {alpha:.2g}); {flips} of {scenes} outcomes flipped")
 
 
 if __name__ == "__main__":

@@ -169,3 +169,32 @@ def test_bad_simulate_params_name_their_key(section, data, key) -> None:
     where = "simulate" if section == "simulate" else f"actions.{section}"
     with pytest.raises(ConfigError, match=f"^{key}: "):
         to_dataclass(schema, data, where)
+
+
+def test_rates_benchmark_pairs_scenes_and_counts_the_flips() -> None:
+    """benchmarks/simulate_rates.py --baseline: scene by scene, lost and gained outcomes,
+    scenes that settled in another relation left out of the cell's rates, McNemar's p."""
+    import importlib.util
+
+    import pyarrow as pa
+
+    spec = importlib.util.spec_from_file_location(
+        "simulate_rates", ROOT / "benchmarks" / "simulate_rates.py")
+    rates = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(rates)
+
+    def table(rows):
+        return pa.table(dict(zip(("scene_id", "relation", "success"), zip(*rows, strict=True), strict=True)))
+
+    old = table([(0, "ontop", True), (1, "ontop", True), (2, "ontop", False),
+                 (3, "beside", False), (4, "ontop", True), (9, "ontop", True)])
+    new = table([(0, "ontop", False), (1, "ontop", True), (2, "ontop", True),
+                 (3, "beside", False), (4, "inside", False), (5, "ontop", True)])
+    cells = rates.paired(old, new)
+    assert cells["ontop"] == {"trials": 4, "both": 3, "old": 2, "new": 2, "lost": 1, "gained": 1}
+    assert cells["beside"] == {"trials": 1, "both": 1, "old": 0, "new": 0, "lost": 0,
+                               "gained": 0}
+    assert rates.mcnemar_p(0, 0) == 1.0
+    assert rates.mcnemar_p(3, 3) == pytest.approx(1.0)
+    # 10 lost, 0 gained: 2 * 0.5 ** 10
+    assert rates.mcnemar_p(10, 0) == pytest.approx(2 * 0.5 ** 10)
