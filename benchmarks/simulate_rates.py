@@ -47,12 +47,9 @@ def paired(old, new) -> dict[str, dict[str, int]]:
     """Per relation of the old run: its scenes (`trials`) that the new run also has with the
     same relation (`both`), their successes in the old and the new run, and the outcomes
     lost and gained. old, new: tables with scene_id, relation and success."""
-    before = {s: (r, ok) for s, r, ok in zip(*(old.column(c).to_pylist()
-                                                for c in ("scene_id", "relation", "success")),
-                                              strict=True)}
+    before = {scene: (rel, ok) for scene, rel, ok in _outcomes(old)}
     cells: dict[str, dict[str, int]] = {}
-    for scene, rel, ok in zip(*(new.column(c).to_pylist()
-                                for c in ("scene_id", "relation", "success")), strict=True):
+    for scene, rel, ok in _outcomes(new):
         if scene not in before:
             continue
         old_rel, old_ok = before[scene]
@@ -67,6 +64,18 @@ def paired(old, new) -> dict[str, dict[str, int]]:
         cell["lost"] += int(old_ok and not ok)
         cell["gained"] += int(ok and not old_ok)
     return cells
+
+
+def _outcomes(table):
+    """(scene_id, relation, success) of each row of a trials table."""
+    return zip(*(table.column(c).to_pylist() for c in ("scene_id", "relation", "success")),
+               strict=True)
+
+
+def fresh_run(cfg, action: str, args):
+    """The trials table of `args.trials` new trials of `action`, not written anywhere."""
+    job = SimulateJob(cfg.seed, action, cfg.action(action), cfg.simulate)
+    return trials_table(simulate_trials(job, args.trials, workers=args.workers))
 
 
 def mcnemar_p(lost: int, gained: int) -> float:
@@ -111,8 +120,7 @@ def main() -> None:
     worst = 0.0
     for action in actions:
         old = committed(args.rev, action)
-        job = SimulateJob(cfg.seed, action, cfg.action(action), cfg.simulate)
-        new = report(trials_table(simulate_trials(job, args.trials, workers=args.workers)))
+        new = report(fresh_run(cfg, action, args))
         cells = []
         for rel, o in old["by_relation"].items():
             n = new["by_relation"][rel]
@@ -135,8 +143,7 @@ def main_paired(args, cfg, actions: list[str]) -> None:
     for action in actions:
         path = args.baseline / action / "trials.parquet"
         old = pq.read_table(path, columns=["scene_id", "relation", "success"])
-        job = SimulateJob(cfg.seed, action, cfg.action(action), cfg.simulate)
-        new = trials_table(simulate_trials(job, args.trials, workers=args.workers))
+        new = fresh_run(cfg, action, args)
         rows += [(action, *row) for row in compare_paired(action, old, new)]
     if not rows:
         print(f"no cell with >= {MIN_TRIALS} scenes in both runs")

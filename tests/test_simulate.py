@@ -184,7 +184,8 @@ def test_rates_benchmark_pairs_scenes_and_counts_the_flips() -> None:
     spec.loader.exec_module(rates)
 
     def table(rows):
-        return pa.table(dict(zip(("scene_id", "relation", "success"), zip(*rows, strict=True), strict=True)))
+        names = ("scene_id", "relation", "success")
+        return pa.table(dict(zip(names, zip(*rows, strict=True), strict=True)))
 
     old = table([(0, "ontop", True), (1, "ontop", True), (2, "ontop", False),
                  (3, "beside", False), (4, "ontop", True), (9, "ontop", True)])

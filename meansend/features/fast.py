@@ -17,13 +17,12 @@ the cached machine code.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
 from meansend.features.bins import ANGLE_PLANES, AXIS, HistogramLayout
 from meansend.features.bitsets import cube_counts
 from meansend.features.slabs import disc_counts
-from meansend.features.wedges import sector_counts
+from meansend.features.wedges import count_at_least, sector_counts
 
 
 def fast_counts(a: np.ndarray, b: np.ndarray, layout: HistogramLayout) -> dict[str, np.ndarray]:
@@ -35,7 +34,7 @@ def fast_counts(a: np.ndarray, b: np.ndarray, layout: HistogramLayout) -> dict[s
     hist1d = np.zeros((6, layout.n1), np.int64)
     edges = layout.edges_metres(layout.signed_1d)
     for k in range(3):
-        at_least = _count_at_least(np.sort(a[:, k]), np.sort(b[:, k]), edges)
+        at_least = count_at_least(np.sort(a[:, k]), np.sort(b[:, k]), edges)
         bounds = np.concatenate([[len(a) * len(b)], at_least, [0]])
         hist1d[k] = bounds[:-1] - bounds[1:]
     for k, (u, v) in enumerate(ANGLE_PLANES):
@@ -45,20 +44,3 @@ def fast_counts(a: np.ndarray, b: np.ndarray, layout: HistogramLayout) -> dict[s
                          layout.edges_metres(layout.signed_2d))
     hist3d = cube_counts(a, b, layout.edges_metres(layout.signed_3d))
     return {"hist1d": hist1d, "hist2d": hist2d, "hist3d": hist3d}
-
-
-@numba.njit(cache=True)
-def _count_at_least(sa: np.ndarray, sb: np.ndarray, edges: np.ndarray) -> np.ndarray:
-    """For each edge e: the number of pairs with sb[j] - sa[i] >= e (sa, sb ascending)."""
-    out = np.zeros(edges.size, np.int64)
-    for k in range(edges.size):
-        e = edges[k]
-        p = 0
-        total = 0
-        for j in range(sb.size):
-            # sb[j] - sa[p] falls as p grows and rises with j: p only moves forward
-            while p < sa.size and sb[j] - sa[p] >= e:
-                p += 1
-            total += p
-        out[k] = total
-    return out

@@ -87,6 +87,24 @@ def _correct_near_pairs(counts: np.ndarray, au: np.ndarray, av: np.ndarray, bu: 
 
 
 @numba.njit(cache=True)
+def count_at_least(sa: np.ndarray, sb: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """For each edge e: the number of pairs with sb[j] - sa[i] >= e (sa, sb ascending).
+    For finite floats, x - y >= 0 exactly when x >= y."""
+    out = np.zeros(edges.size, np.int64)
+    for k in range(edges.size):
+        e = edges[k]
+        p = 0
+        total = 0
+        for j in range(sb.size):
+            # sb[j] - sa[p] falls as p grows and rises with j: p only moves forward
+            while p < sa.size and sb[j] - sa[p] >= e:
+                p += 1
+            total += p
+        out[k] = total
+    return out
+
+
+@numba.njit(cache=True)
 def _opposite_sectors(pa, pb, order_a, order_b, first):
     """Sectors h .. 2h - 1 (h = n/2) from sectors 0 .. h - 1 (`first`), edges 0 .. h.
 
@@ -100,23 +118,14 @@ def _opposite_sectors(pa, pb, order_a, order_b, first):
     rare and visited one by one.
     """
     h = pa.shape[0] - 1
-    n_a = pa.shape[1]
+    pairs = pa.shape[1] * pb.shape[1]
+    zero = np.zeros(1)
     out = np.zeros(h, np.int64)
     for k in range(h):
         sa, sb = pa[k][order_a[k]], pb[k][order_b[k]]
         ta, tb = pa[k + 1][order_a[k + 1]], pb[k + 1][order_b[k + 1]]
-        less_equal = 0  # L_k: for each b, the a at or above it
-        r = 0
-        for t in range(sb.size):
-            while r < n_a and sa[r] < sb[t]:
-                r += 1
-            less_equal += n_a - r
-        below = 0  # B_k: for each b, the a strictly above it on edge k + 1
-        r = 0
-        for t in range(tb.size):
-            while r < n_a and ta[r] <= tb[t]:
-                r += 1
-            below += n_a - r
+        less_equal = count_at_least(sb, sa, zero)[0]  # L_k: pairs with pa_k - pb_k >= 0
+        below = pairs - count_at_least(ta, tb, zero)[0]  # B_k: not pb_k+1 - pa_k+1 >= 0
         c = less_equal - below + first[k]
         if k >= 1:
             c -= _equal_pairs(sa, sb, order_a[k], order_b[k], pa[k + 1], pb[k + 1], -1)
