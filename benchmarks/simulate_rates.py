@@ -17,7 +17,11 @@ the same scenes, and each cell also gives the outcomes lost and gained among the
 it for both runs, and McNemar's exact two-sided p of the difference (a binomial test of the
 lost among the flipped). A change is chance when the flips go both ways about equally; a
 marked cell whose p is below 0.05 over the number of cells compared (Bonferroni) is marked
-`!! systematic`. The last lines give the largest difference, the smallest p and the flips.
+`!! systematic`, and so is one within 0.05 whose p is that low. A change can also move every
+cell of an action a little the same way: each action's line also pools its scenes (the same
+scene in both runs, whatever relation it settled in), with McNemar's p against the same
+level over the number of actions. The last lines give the largest difference, the smallest
+p and the flips.
 """
 
 from __future__ import annotations
@@ -66,6 +70,16 @@ def paired(old, new) -> dict[str, dict[str, int]]:
     return cells
 
 
+def pooled(old, new) -> dict[str, int]:
+    """All scenes of both runs, whatever relation each settled in: `both` (their number),
+    `old` and `new` successes, outcomes `lost` and `gained`."""
+    before = {scene: ok for scene, _, ok in _outcomes(old)}
+    pairs = [(before[scene], ok) for scene, _, ok in _outcomes(new) if scene in before]
+    return {"both": len(pairs), "old": sum(o for o, _ in pairs), "new": sum(n for _, n in pairs),
+            "lost": sum(o and not n for o, n in pairs),
+            "gained": sum(n and not o for o, n in pairs)}
+
+
 def _outcomes(table):
     """(scene_id, relation, success) of each row of a trials table."""
     return zip(*(table.column(c).to_pylist() for c in ("scene_id", "relation", "success")),
@@ -101,6 +115,30 @@ def compare_paired(action: str, old, new) -> list[tuple[str, int, float, float, 
                     + (f"; {moved} settled in another relation" if moved else "") + ")")
     print(f"{action:<11} " + " | ".join(text), flush=True)
     return rows
+
+
+def compare_action(action: str, old, new) -> tuple[int, float, float, int, int]:
+    """(scenes, delta, p, lost, gained) of the action's pooled scenes; prints them."""
+    c = pooled(old, new)
+    delta = (c["new"] - c["old"]) / c["both"] if c["both"] else 0.0
+    p = mcnemar_p(c["lost"], c["gained"])
+    print(f"{'':<11} all {c['old']}/{c['both']} -> {c['new']}/{c['both']} ({delta:+.3f}; "
+          f"-{c['lost']} +{c['gained']}, p {p:.2g})", flush=True)
+    return c["both"], delta, p, c["lost"], c["gained"]
+
+
+def verdicts(rows, alpha: float) -> list[str]:
+    """The `!!` lines: rows (name, scenes, delta, p, lost, gained) beyond TOLERANCE, or with
+    p below `alpha` (then systematic even within it)."""
+    out = []
+    for name, n, delta, p, lost, gained in rows:
+        if abs(delta) > TOLERANCE or p < alpha:
+            verdict = "systematic" if p < alpha else "chance"
+            if abs(delta) <= TOLERANCE:
+                verdict += f", within {TOLERANCE}"
+            out.append(f"!! {name}: {delta:+.3f} of {n} scenes, -{lost} +{gained}, p {p:.2g}: "
+                       f"{verdict}")
+    return out
 
 
 def main() -> None:
@@ -139,28 +177,26 @@ def main() -> None:
 
 
 def main_paired(args, cfg, actions: list[str]) -> None:
-    rows = []
+    rows, totals = [], []
     for action in actions:
         path = args.baseline / action / "trials.parquet"
         old = pq.read_table(path, columns=["scene_id", "relation", "success"])
         new = fresh_run(cfg, action, args)
-        rows += [(action, *row) for row in compare_paired(action, old, new)]
+        rows += [(f"{action} {rel}", *row) for rel, *row in compare_paired(action, old, new)]
+        totals.append((action, *compare_action(action, old, new)))
     if not rows:
         print(f"no cell with >= {MIN_TRIALS} scenes in both runs")
         return
     alpha = 0.05 / len(rows)
-    for action, rel, n, delta, p, lost, gained in rows:
-        if abs(delta) > TOLERANCE:
-            verdict = "systematic" if p < alpha else "chance"
-            print(f"!! {action} {rel}: {delta:+.3f} of {n} scenes, -{lost} +{gained}, "
-                  f"p {p:.2g}: {verdict}")
-    worst = max(rows, key=lambda r: abs(r[3]))
-    least = min(rows, key=lambda r: r[4])
-    flips = sum(r[5] + r[6] for r in rows)
-    scenes = sum(r[2] for r in rows)
-    print(f"{len(rows)} cells with >= {MIN_TRIALS} scenes: largest difference {worst[3]:+.3f} "
-          f"({worst[0]} {worst[1]}); smallest p {least[4]:.2g} ({least[0]} {least[1]}; "
-          f"Bonferroni level {alpha:.2g}); {flips} of {scenes} outcomes flipped")
+    for line in (*verdicts(rows, alpha), *verdicts(totals, 0.05 / len(totals))):
+        print(line)
+    worst = max(rows, key=lambda r: abs(r[2]))
+    least = min(rows, key=lambda r: r[3])
+    flips = sum(r[4] + r[5] for r in rows)
+    scenes = sum(r[1] for r in rows)
+    print(f"{len(rows)} cells with >= {MIN_TRIALS} scenes: largest difference {worst[2]:+.3f} "
+          f"({worst[0]}); smallest p {least[3]:.2g} ({least[0]}; Bonferroni level {alpha:.2g}); "
+          f"{flips} of {scenes} outcomes flipped")
 
 
 if __name__ == "__main__":

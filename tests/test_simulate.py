@@ -199,3 +199,10 @@ def test_rates_benchmark_pairs_scenes_and_counts_the_flips() -> None:
     assert rates.mcnemar_p(3, 3) == pytest.approx(1.0)
     # 10 lost, 0 gained: 2 * 0.5 ** 10
     assert rates.mcnemar_p(10, 0) == pytest.approx(2 * 0.5 ** 10)
+    # the action pooled: every scene in both runs, scene 4 too (it settled in another relation)
+    assert rates.pooled(old, new) == {"both": 5, "old": 3, "new": 2, "lost": 2, "gained": 1}
+    lines = rates.verdicts([("lift", 343, -0.020, 1e-4, 8, 0),
+                            ("pour inside", 336, 0.074, 0.005, 25, 50),
+                            ("put ontop", 74, -0.01, 0.5, 2, 1)], alpha=0.001)
+    assert lines == ["!! lift: -0.020 of 343 scenes, -8 +0, p 0.0001: systematic, within 0.05",
+                     "!! pour inside: +0.074 of 336 scenes, -25 +50, p 0.005: chance"]
