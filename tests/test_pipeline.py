@@ -136,6 +136,17 @@ def test_figures_exist(repo):
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
 
 
+def test_distance_threshold_benchmark_refits_the_runs_distance_curve(repo):
+    # exit 0 means that the run's estimator, refitted on the run's subsets, gave the run's
+    # distance predictions: the stump's curve is paired with the others scene by scene
+    result = _run([sys.executable, "benchmarks/distance_threshold.py", "--actions", "lift,pull"],
+                  repo["path"])
+    lines = [line for line in result.stdout.splitlines() if line.startswith(("lift", "pull"))]
+    assert len(lines) == 2
+    for line in lines:
+        assert "threshold" in line and "1-nn" in line or "no learning curve" in line
+
+
 def test_every_recording_verifies_and_merges(repo):
     params = yaml.safe_load((repo["path"] / "params.yaml").read_text())
     rerun_dir = repo["path"] / params["paths"]["rerun"]
