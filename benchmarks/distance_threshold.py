@@ -10,7 +10,7 @@ equal the run's, which checks the alignment) and a 1-nearest-neighbour rule, the
 forest of fully grown trees on one feature approaches. For each action it prints the learning
 AUC and the accuracy at the largest size of 1d, 2d, 3d, `distance` and the stump, and the
 paired differences `h - distance` and `h - threshold` (h = 1d, 2d, 3d) with the bootstrap
-intervals and verdicts that `stages/evaluate.py` gives its claims (`meansend.learning.claims`).
+intervals and verdicts that `stages/evaluate.py` gives its claims (`claims.contrast_test`).
 """
 
 from __future__ import annotations
@@ -21,10 +21,9 @@ import numpy as np
 
 from meansend.config import load_params, stamp_params
 from meansend.learning.balance import read_split, split_rows
-from meansend.learning.claims import verdict
+from meansend.learning.claims import Contrast, contrast_test
 from meansend.learning.curves import CurveData, learning_curves, plan_fits
 from meansend.learning.evaluate import read_curve_predictions, summarise_action
-from meansend.learning.metrics import percentile_interval
 from meansend.learning.spaces import read_features
 
 STUMP = {"_target_": "sklearn.tree.DecisionTreeClassifier", "max_depth": 1}
@@ -94,12 +93,10 @@ def main() -> None:
         for other in ("distance", "threshold"):
             tests = []
             for h in HISTOGRAMS:
-                x, y = summary.spaces[h], summary.spaces[other]
-                low, high = percentile_interval(x.auc_replicates - y.auc_replicates,
-                                                cfg.evaluate.ci)
-                difference = x.metrics["learning_auc"] - y.metrics["learning_auc"]
-                tests.append(f"{h} {difference:+.3f} [{low:+.3f}, {high:+.3f}] "
-                             f"{verdict('greater', low, high, cfg.evaluate.margin)}")
+                t = contrast_test({action: summary}, Contrast(h, other, "greater", action),
+                                  action, cfg.evaluate.ci, cfg.evaluate.margin)
+                low, high = t["ci95"]
+                tests.append(f"{h} {t['difference']:+.3f} [{low:+.3f}, {high:+.3f}] {t['verdict']}")
             print(f"  - {other}: " + "; ".join(tests), flush=True)
 
 

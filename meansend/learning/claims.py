@@ -113,7 +113,7 @@ def judge(summaries: dict[str, ActionSummary], *, level: float, margin: float) -
             else:
                 scopes = [c.scope]
             for scope in scopes:
-                tests.append(_test(summaries, c, scope, level, margin))
+                tests.append(contrast_test(summaries, c, scope, level, margin))
         claims.append({"claim": name, "statement": statement,
                        "verdict": combine([t["verdict"] for t in tests]), "tests": tests,
                        "note": "; ".join(sorted(set(notes))) or None})
@@ -121,8 +121,10 @@ def judge(summaries: dict[str, ActionSummary], *, level: float, margin: float) -
             "relation_dependent": dependent, "claims": claims}
 
 
-def _test(summaries: dict[str, ActionSummary], c: Contrast, scope: str, level: float,
-          margin: float) -> dict:
+def contrast_test(summaries: dict[str, ActionSummary], c: Contrast, scope: str, level: float,
+                  margin: float) -> dict:
+    """One test of a claim: the contrast's difference of learning AUC over `scope` (an
+    action, or MEAN over all), its paired interval and verdict."""
     actions = list(summaries) if scope == MEAN else [scope]
     pairs = [(summaries[a].spaces.get(c.space), summaries[a].spaces.get(c.other))
              for a in actions if a in summaries]
