@@ -1,18 +1,22 @@
 """Benchmark of one trial's whole cost: core-seconds and bytes stored, stage by stage.
 
-    .venv/bin/python benchmarks/trial.py [--trials 12] [--actions pull,lift] [--conf conf]
+    .venv/bin/python benchmarks/trial.py [--trials 16] [--actions pull,lift] [--conf conf]
 
-Composes the default profile from `conf/` (with `simulate.trials` set to `--trials` and no
-Rerun samples), then runs the real stage scripts (`stages/<stage>.py`, their `main`) of
-simulate, render, segment and featurize for each action in this process, one worker, in a
-temporary folder. A warm-up chain on two trials comes first, so that imports and numba's
-compilation are not counted. Each chain runs twice, on one trial per action and on
-`--trials`: the difference is the cost of the extra trials (what a stage pays per trial at
-the pipeline's scale), the one-trial run less one trial's share is the stage's fixed cost
+Composes the default profile from `conf/` (with `simulate.trials` set and no Rerun
+samples), then runs the real stage scripts (`stages/<stage>.py`, their `main`) of simulate,
+render, segment and featurize for each action in this process, one worker, in a temporary
+folder. A warm-up chain on two trials comes first, so that imports and numba's compilation
+are not counted. Each chain runs twice, on `--trials` trials per action and on twice as
+many: the difference is the cost of the extra trials, whole chunks of every stage, so that
+what a stage pays per chunk (a pybullet client, the robot loaded) counts in its share, as at
+the pipeline's scale; the first run less its trials' share is the stage's fixed cost
 (reading params and inputs, writing outputs). It prints, per stage, the core-seconds per
-trial (also in reference units: `benchmarks/reference.py`, timed in the same run), the fixed
+trial (also in reference units: `benchmarks/reference.py`, timed just before and just
+after each action's chain, which is measured against their mean: the machine's speed
+changes within a run, by half from one minute to the next on a shared machine, so one
+timing for the whole run can land in a fast or a slow moment), the fixed
 core-seconds per stage run, and the bytes per trial that the stage stores under `data/`
-(at `--trials`), and ends with the line
+(in the larger run), and ends with the line
 `per trial: <X> core-s, <U> reference units, <Y> KB stored`.
 """
 
@@ -22,6 +26,7 @@ import argparse
 import importlib.util
 import logging
 import os
+import statistics
 import sys
 import tempfile
 import time
@@ -35,9 +40,11 @@ os.environ["NUMBA_NUM_THREADS"] = "1"
 from reference import reference_unit_seconds  # noqa: E402
 
 from meansend.config.compose import compose_params  # noqa: E402
+from meansend.render import SCENES_PER_CHUNK  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 STAGES = ("simulate", "render", "segment", "featurize")
+CHUNK = SCENES_PER_CHUNK  # render's and segment's frames a chunk; simulate's 8 trials divide it
 
 
 def load_stage(name: str):
@@ -71,15 +78,31 @@ def stage_argv(stage: str, action: str, data: Path, params: Path) -> tuple[list[
 
 
 def run_chain(modules: dict, actions: list[str], data: Path, params: Path,
-              seconds: dict[str, float], stored: dict[str, int]) -> None:
+              seconds: dict[str, float], stored: dict[str, int],
+              scaled: dict[str, float] | None = None) -> list[float]:
+    """Run the four stages of each action; add their core-seconds to `seconds`, their files'
+    bytes to `stored` and, given `scaled`, their reference units to it: each action's chain
+    measured against the reference timed just before and just after it (their mean).
+    Returns those reference timings."""
+    units = []
     for action in actions:
+        spent = dict.fromkeys(STAGES, 0.0)
+        if scaled is not None:
+            units.append(reference_unit_seconds())
         for stage in STAGES:
             argv, files = stage_argv(stage, action, data, params)
             args = modules[stage].parser().parse_args(argv)
             start = time.process_time()
             modules[stage].main(args)
-            seconds[stage] += time.process_time() - start
+            spent[stage] = time.process_time() - start
             stored[stage] += sum(f.stat().st_size for f in files)
+        if scaled is not None:
+            units.append(reference_unit_seconds())
+        for stage in STAGES:
+            seconds[stage] += spent[stage]
+            if scaled is not None:
+                scaled[stage] += spent[stage] / statistics.mean(units[-2:])
+    return units
 
 
 def compose(conf: Path, trials: int, out: Path) -> None:
@@ -89,46 +112,53 @@ def compose(conf: Path, trials: int, out: Path) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--trials", type=int, default=12, help="trials per action (at least 2)")
+    parser.add_argument("--trials", type=int, default=CHUNK,
+                        help=f"trials per action of the base run, a multiple of {CHUNK} "
+                             "(the full run has twice as many)")
     parser.add_argument("--actions", default="", help="comma-separated (default: all nine)")
     parser.add_argument("--conf", default=str(ROOT / "conf"))
     args = parser.parse_args()
-    if args.trials < 2:
-        parser.error("--trials: at least 2 (the cost per trial is a difference of two runs)")
+    if args.trials < CHUNK or args.trials % CHUNK:
+        parser.error(f"--trials: a positive multiple of {CHUNK}, so that the extra trials fill "
+                     "whole chunks of every stage (simulate's 8 trials, render's and segment's "
+                     f"{CHUNK} frames) and pay their share of what each chunk costs")
     logging.basicConfig(level=logging.WARNING)
     os.environ.setdefault("TQDM_DISABLE", "1")
     modules = {stage: load_stage(stage) for stage in STAGES}
     with tempfile.TemporaryDirectory(prefix="meansend-trial-") as tmp:
         tmp = Path(tmp)
-        warm, params = tmp / "warm.yaml", tmp / "params.yaml"
+        warm, base, full = tmp / "warm.yaml", tmp / "base.yaml", tmp / "full.yaml"
         compose(Path(args.conf), 2, warm)
-        compose(Path(args.conf), args.trials, params)
+        compose(Path(args.conf), args.trials, base)
+        compose(Path(args.conf), 2 * args.trials, full)
         from meansend.config import load_params
 
-        actions = args.actions.split(",") if args.actions else list(load_params(params).actions)
+        actions = args.actions.split(",") if args.actions else list(load_params(full).actions)
         run_chain(modules, actions[:1], tmp / "warm", warm, dict.fromkeys(STAGES, 0.0),
                   dict.fromkeys(STAGES, 0))
-        one = tmp / "one.yaml"
-        compose(Path(args.conf), 1, one)
-        unit_before = reference_unit_seconds()
-        single, _ = dict.fromkeys(STAGES, 0.0), dict.fromkeys(STAGES, 0)
-        run_chain(modules, actions, tmp / "one", one, single, _)
-        seconds, stored = dict.fromkeys(STAGES, 0.0), dict.fromkeys(STAGES, 0)
-        run_chain(modules, actions, tmp / "data", params, seconds, stored)
-        unit = min(unit_before, reference_unit_seconds())
-    n = args.trials * len(actions)
-    extra = n - len(actions)
-    per_trial = {s: (seconds[s] - single[s]) / extra for s in STAGES}
-    print(f"{n} trials ({args.trials} of each of {len(actions)} actions), one core; "
-          f"reference unit {1e3 * unit:.2f} ms")
+        first, first_units, _ = (dict.fromkeys(STAGES, 0.0), dict.fromkeys(STAGES, 0.0),
+                                 dict.fromkeys(STAGES, 0))
+        units = run_chain(modules, actions, tmp / "base", base, first, _, first_units)
+        seconds, scaled, stored = (dict.fromkeys(STAGES, 0.0), dict.fromkeys(STAGES, 0.0),
+                                   dict.fromkeys(STAGES, 0))
+        units += run_chain(modules, actions, tmp / "full", full, seconds, stored, scaled)
+    n = 2 * args.trials * len(actions)
+    extra = args.trials * len(actions)
+    per_trial = {s: (seconds[s] - first[s]) / extra for s in STAGES}
+    per_unit = {s: (scaled[s] - first_units[s]) / extra for s in STAGES}
+    print(f"{extra} trials ({args.trials} of each of {len(actions)} actions) against {n}, one "
+          f"core; reference unit {1e3 * statistics.median(units):.2f} ms (the median of "
+          f"{len(units)}, timed around each action's chain: {1e3 * min(units):.2f} to "
+          f"{1e3 * max(units):.2f})")
     print(f"{'stage':<10} {'core-s/trial':>12} {'ref. units':>10} {'fixed core-s/run':>16} "
           f"{'KB stored/trial':>15}")
     for stage in STAGES:
-        fixed = single[stage] / len(actions) - per_trial[stage]
-        print(f"{stage:<10} {per_trial[stage]:>12.4f} {per_trial[stage] / unit:>10.2f} "
+        fixed = first[stage] / len(actions) - args.trials * per_trial[stage]
+        print(f"{stage:<10} {per_trial[stage]:>12.4f} {per_unit[stage]:>10.2f} "
               f"{fixed:>16.3f} {stored[stage] / n / 1e3:>15.1f}")
-    total_s, total_b = sum(per_trial.values()), sum(stored.values()) / n
-    print(f"per trial: {total_s:.4f} core-s, {total_s / unit:.2f} reference units, "
+    total_s, total_u, total_b = (sum(per_trial.values()), sum(per_unit.values()),
+                                 sum(stored.values()) / n)
+    print(f"per trial: {total_s:.4f} core-s, {total_u:.2f} reference units, "
           f"{total_b / 1e3:.1f} KB stored")
 
 

@@ -36,7 +36,7 @@ from meansend.sensor.camera import Camera, Intrinsics, Window, camera_from_confi
 from meansend.sensor.frames import ROLES, Frame, FrameWindow, ground_truth_mask
 from meansend.sensor.kinect import RawView, capture, composite, read_out, true_view
 from meansend.world import rebuild
-from meansend.world.simulator import Simulator
+from meansend.world.simulator import Simulator, shared_simulator
 
 log = logging.getLogger("render")
 
@@ -265,10 +265,10 @@ def static_background(job: RenderJob, camera: Camera) -> RawView | None:
 
 
 def render_chunk(job: RenderJob, trials: list[Mapping[str, Any]]) -> list[Frame]:
-    """Render a chunk of trials with one visual Simulator (one pybullet client)."""
+    """Render a chunk of trials with this process's visual Simulator (one pybullet client)."""
     camera = camera_from_config(job.render.camera)
     background = static_background(job, camera)
-    with Simulator(job.simulate, visual=True) as sim:
+    with shared_simulator(job.simulate, visual=True) as sim:
         return [render_scene(sim, trial, camera, job, background) for trial in trials]
 
 

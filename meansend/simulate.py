@@ -25,7 +25,7 @@ from meansend.parallel import map_chunks
 from meansend.relations import RELATIONS, relation
 from meansend.seeding import scene_rng
 from meansend.world.scene import sample_scene
-from meansend.world.simulator import Simulator
+from meansend.world.simulator import Simulator, shared_simulator
 from meansend.world.trace import Trace
 
 _vec3 = pa.list_(pa.float64(), 3)
@@ -140,8 +140,8 @@ def run_trial(sim: Simulator, job: SimulateJob, scene_id: int) -> TrialResult:
 
 
 def simulate_chunk(job: SimulateJob, scene_ids: list[int]) -> list[TrialResult]:
-    """Run a chunk of scenes with one Simulator (one pybullet client)."""
-    with Simulator(job.simulate) as sim:
+    """Run a chunk of scenes with this process's Simulator (one pybullet client)."""
+    with shared_simulator(job.simulate) as sim:
         return [run_trial(sim, job, i) for i in scene_ids]
 
 

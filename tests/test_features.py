@@ -16,6 +16,7 @@ from meansend.features import FeatureError, pca_state, relational_features
 from meansend.features.bins import HistogramLayout
 from meansend.features.exact import exact_counts
 from meansend.features.fast import fast_counts
+from meansend.features.wedges import _wedge
 
 LAYOUT = HistogramLayout.from_config(FeaturizeConfig())
 KEYS = ("hist1d", "hist2d", "hist3d")
@@ -106,6 +107,26 @@ def test_out_of_range_distances_go_to_the_edge_bins():
     assert counts["hist1d"][1, 0] == pairs  # dy < -2 m
     assert counts["hist3d"][-1, 0, -1] == pairs
     assert counts["hist2d"][-1].sum() == pairs and counts["hist2d"][:, -1].sum() == pairs
+
+
+@pytest.mark.parametrize("sizes", [(70, 9), (9, 70), (64, 64), (1, 130)])
+def test_wedge_counts_every_dominating_pair_whichever_cloud_is_larger(sizes):
+    # coarse values: many ties within and across the clouds, and across the word boundaries
+    rng = np.random.default_rng(sum(sizes))
+    n, m = sizes
+    pa, qa = rng.integers(0, 6, n).astype(float), rng.integers(0, 6, n).astype(float)
+    pb, qb = rng.integers(0, 6, m).astype(float), rng.integers(0, 6, m).astype(float)
+    args = []
+    for values in (pa, pb, qa, qb):
+        order = np.argsort(values)
+        args.append((values[order], order))
+    (spa, oa), (spb, ob), (sqa, qoa), (sqb, qob) = args
+    for strict in (False, True):
+        for closed in (False, True):
+            above = pb[None, :] > pa[:, None] if strict else pb[None, :] >= pa[:, None]
+            below = qb[None, :] <= qa[:, None] if closed else qb[None, :] < qa[:, None]
+            assert _wedge(spa, spb, oa, ob, sqa, sqb, qoa, qob, strict, closed) == \
+                int((above & below).sum()), (strict, closed)
 
 
 @pytest.mark.parametrize("axis", [LAYOUT.signed_1d, LAYOUT.signed_2d, LAYOUT.signed_3d])

@@ -178,7 +178,9 @@ def test_render_is_deterministic_across_workers_and_scene_order(frames, monkeypa
     codec = DepthCodec.of(JOB.render)
     one = [f for part in render_frames(TRIALS, JOB, workers=1) for f in part]
     two = [f for part in render_frames(TRIALS, JOB, workers=2) for f in part]
-    alone = render_chunk(JOB, TRIALS[2:])  # scene 2 rendered without the scenes before it
+    with Simulator(JOB.simulate, visual=True) as sim:  # scene 2 in a client of its own
+        camera = camera_from_config(JOB.render.camera)
+        alone = [render_scene(sim, TRIALS[2], camera, JOB, static_background(JOB, camera))]
     table = frames_table(frames, codec)
     assert frames_table(one, codec).equals(table) and frames_table(two, codec).equals(table)
     assert frames_table(alone, codec).equals(table.slice(len(table) - len(alone[0].windows)))

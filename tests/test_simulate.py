@@ -20,10 +20,12 @@ from meansend.simulate import (
     TRIALS_SCHEMA,
     SimulateJob,
     report,
+    run_trial,
     simulate_chunk,
     simulate_trials,
     trials_table,
 )
+from meansend.world.simulator import Simulator, shared_simulator
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -58,12 +60,33 @@ def test_parquet_is_byte_identical_for_one_and_two_workers(tmp_path, monkeypatch
 
 @pytest.mark.parametrize("action", ["lift", "rake-pull"])
 def test_a_trial_is_the_same_after_other_trials_as_alone(action) -> None:
-    """What a Simulator keeps between scenes (the home joints, the URDF files) changes no
-    trial: rows from one chunk equal rows each run in a fresh Simulator, in any order."""
+    """What a Simulator keeps between scenes and chunks (the home joints, the URDF files,
+    the step count) changes no trial: rows from chunks in this process's shared Simulator,
+    after another action's, equal rows each run in a fresh Simulator, in any order."""
+    simulate_chunk(job("pull"), [3])
     ids = [2, 0, 1]
-    chunk = [r.row for r in simulate_chunk(job(action), ids)]
-    alone = [simulate_chunk(job(action), [i])[0].row for i in ids]
-    assert chunk == alone
+    chunks = [r.row for r in simulate_chunk(job(action), ids[:2])] + \
+        [r.row for r in simulate_chunk(job(action), ids[2:])]
+    alone = []
+    for i in ids:
+        with Simulator(SimulateConfig()) as sim:
+            alone.append(run_trial(sim, job(action), i).row)
+    assert chunks == alone
+
+
+def test_the_shared_simulator_is_kept_between_uses_and_closed_by_a_failure() -> None:
+    cfg = SimulateConfig()
+    with shared_simulator(cfg) as first:
+        pass
+    with shared_simulator(cfg) as again:
+        assert again is first and again.client is not None
+    with shared_simulator(cfg, visual=True) as visual:
+        assert visual is not first and visual.visual
+    with pytest.raises(RuntimeError), shared_simulator(cfg) as failing:
+        raise RuntimeError("a scene failed")
+    assert failing is first and failing.client is None  # closed, not kept
+    with shared_simulator(cfg) as fresh:
+        assert fresh is not first and fresh.client is not None
 
 
 def test_report_counts_trials_and_successes_by_relation() -> None:

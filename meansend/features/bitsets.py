@@ -58,7 +58,7 @@ def _prefix_bitsets(order, words):
 
 
 @numba.njit(inline="always")
-def _popcount(x):
+def popcount(x):
     # the SWAR idiom, which LLVM compiles to the popcnt instruction
     x = x - ((x >> np.uint64(1)) & _M1)
     x = (x & _M2) + ((x >> np.uint64(2)) & _M2)
@@ -73,7 +73,7 @@ def _bits_before(t, cum, word):
     if (t & 63) == 0:
         return cum[w]
     mask = (np.uint64(1) << np.uint64(t & 63)) - np.uint64(1)
-    return cum[w] + _popcount(word[w] & mask)
+    return cum[w] + popcount(word[w] & mask)
 
 
 @numba.njit(parallel=True, cache=True)
@@ -111,7 +111,7 @@ def _cube_kernel(xs, ys, az, prefix_x, prefix_y, bx, by, bz, edges, chunks):
                     cum[0] = 0
                     for w in range(words):
                         word[w] = set_x[kx, w] & set_y[ky, w]
-                        cum[w + 1] = cum[w] + _popcount(word[w])
+                        cum[w + 1] = cum[w] + popcount(word[w])
                     if cum[words] == 0:
                         continue
                     for kz in range(n3):

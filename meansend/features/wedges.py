@@ -1,13 +1,18 @@
-"""Exact angle histograms of all cross pairs in O((N + M) log N) per bin, by dominance counting.
+"""Exact angle histograms of all cross pairs by dominance counting, 64 pairs per machine word.
 
 The angle of d = b - a in a plane lies in the sector [t_k, t_k+1) exactly when
 cross(e_k, d) >= 0 and cross(e_k+1, d) < 0, e_k the unit vector at the edge angle t_k.
 cross(e, d) = P_e(b) - P_e(a) with the projection P_e(p) = e_u p_v - e_v p_u, so a sector's
-count is the number of pairs with P_k(a) <= P_k(b) and P_k+1(a) > P_k+1(b): a sweep over the
-points in P_k order with a Fenwick tree over the P_k+1 ranks of a. The first and last sector
-follow atan2's convention on the negative u axis (angle +pi, the last bin); (nearly)
-coincident pairs are recounted apart. With an even bin count only half of the sectors are
-swept: the opposite half follows from half-plane counts (`_opposite_sectors`).
+count is the number of pairs with P_k(a) <= P_k(b) and P_k+1(a) > P_k+1(b): a dominance
+count. It is swept over the smaller cloud in P_k+1 order, with a bitset of the larger one
+(its points as bits at their P_k ranks) from which the points failing the P_k+1 condition
+are cleared as the sweep goes; each point of the smaller cloud then counts the set bits of
+a prefix (or suffix) of ranks: O(N + M + N M / 64) words a sector, which for a small toy
+beside a large object is a few times fewer operations than a Fenwick tree's
+O((N + M) log N) scattered ones. The first and last sector follow atan2's convention on the
+negative u axis (angle +pi, the last bin); (nearly) coincident pairs are recounted apart.
+With an even bin count only half of the sectors are swept: the opposite half follows from
+half-plane counts (`_opposite_sectors`).
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ import numba
 import numpy as np
 
 from meansend.features.bins import Axis
+from meansend.features.bitsets import popcount
 
 
 def sector_counts(au: np.ndarray, av: np.ndarray, bu: np.ndarray, bv: np.ndarray,
@@ -40,39 +46,42 @@ def sector_counts(au: np.ndarray, av: np.ndarray, bu: np.ndarray, bv: np.ndarray
     pa = cos[:rows, None] * av[None, :] - sin[:rows, None] * au[None, :]
     pb = cos[:rows, None] * bv[None, :] - sin[:rows, None] * bu[None, :]
     order_a, order_b = np.argsort(pa, axis=1), np.argsort(pb, axis=1)
-    swept = _sweep_all(pa, pb, order_a, order_b, n)
-    counts = np.concatenate([swept, _opposite_sectors(pa, pb, order_a, order_b, swept)]) \
+    sa, sb = _gather_rows(pa, order_a), _gather_rows(pb, order_b)
+    swept = _sweep_all(sa, sb, order_a, order_b, n)
+    counts = np.concatenate([swept, _opposite_sectors(sa, sb, order_a, order_b, pa, pb, swept)]) \
         if mirrored else swept
-    _correct_near_pairs(counts, au, av, bu, bv, pa, pb, axis, mirrored)
+    _correct_near_pairs(counts, au, av, bu, bv, pa, pb, sa[0], order_a[0], axis, mirrored)
     return counts
 
 
+@numba.njit(cache=True)
+def _gather_rows(values, order):
+    """values[k, order[k]] for every row k: each row sorted by its argsort."""
+    out = np.empty_like(values)
+    for k in range(values.shape[0]):
+        for r in range(values.shape[1]):
+            out[k, r] = values[k, order[k, r]]
+    return out
+
+
 def _correct_near_pairs(counts: np.ndarray, au: np.ndarray, av: np.ndarray, bu: np.ndarray,
-                        bv: np.ndarray, pa: np.ndarray, pb: np.ndarray, axis: Axis,
-                        mirrored: bool) -> None:
+                        bv: np.ndarray, pa: np.ndarray, pb: np.ndarray, sa0: np.ndarray,
+                        order0: np.ndarray, axis: Axis, mirrored: bool) -> None:
     """Recount, by atan2, the pairs too close for their projections' signs to be trusted.
 
     P_e(b) - P_e(a) carries a rounding error of about 1e-16 of the coordinates; for a pair
     much farther apart than that the error can only move it across the edge it lies on, but
     a (nearly) coincident pair could fall in several sectors or none (d = 0 in all those
     whose conditions hold with equality). Such pairs (within `radius` in the plane) are
-    found by a binary search on a's sorted u, the sweep's verdicts on them taken back and
-    their bins computed from d itself. pa, pb: the projections of a (N,) and b (M,) on the
-    edges, all n + 1, or, `mirrored`, edges 0 .. n/2 (the others negate edges 1 .. n/2).
+    found by a binary search on a's projections on the first edge (sorted: sa0, by the
+    argsort order0; `_near_pairs`), the sweep's verdicts on them taken back and their bins
+    computed from d itself. pa, pb: the projections of a (N,) and b (M,) on the edges, all
+    n + 1, or, `mirrored`, edges 0 .. n/2 (the others negate edges 1 .. n/2).
     """
-    scale = max(1.0, float(np.abs(np.concatenate([au, av, bu, bv])).max()))
+    scale = max(1.0, float(max(np.abs(au).max(), np.abs(av).max(), np.abs(bu).max(),
+                               np.abs(bv).max())))
     radius = 1e-9 * scale
-    order = np.argsort(au, kind="stable")
-    su = au[order]
-    lo = np.searchsorted(su, bu - radius, side="left")
-    hi = np.searchsorted(su, bu + radius, side="right")
-    rows = np.flatnonzero(hi > lo)
-    if not len(rows):
-        return
-    j = np.repeat(rows, hi[rows] - lo[rows])
-    i = order[np.concatenate([np.arange(lo[r], hi[r]) for r in rows])]
-    near = (bu[j] - au[i]) ** 2 + (bv[j] - av[i]) ** 2 <= radius ** 2
-    i, j = i[near], j[near]
+    i, j = _near_pairs(sa0, order0, pb[0], au, av, bu, bv, radius)
     if not len(i):
         return
     p_a, p_b = pa[:, i], pb[:, j]
@@ -84,6 +93,36 @@ def _correct_near_pairs(counts: np.ndarray, au: np.ndarray, av: np.ndarray, bu: 
     upper[-1] = p_b[-1] <= p_a[-1]
     counts -= (lower & upper).sum(axis=1)
     np.add.at(counts, axis.bin(np.arctan2(bv[j] - av[i], bu[j] - au[i])), 1)
+
+
+@numba.njit(cache=True)
+def _near_pairs(sa0, order0, pb0, au, av, bu, bv, radius):
+    """(i, j) int64 arrays: the pairs with |b_j - a_i| <= radius in the plane. sa0: a's
+    projections on a unit vector, sorted (order0: their argsort), pb0: b's; a pair that
+    near has projections within radius of each other (a margin covers their rounding), so
+    only those a are measured."""
+    window = radius * (1.0 + 1e-6) + 1e-15 * max(np.abs(sa0[0]), np.abs(sa0[-1]))
+    found = 0
+    for j in range(bu.size):
+        lo = np.searchsorted(sa0, pb0[j] - window, side="left")
+        hi = np.searchsorted(sa0, pb0[j] + window, side="right")
+        for r in range(lo, hi):
+            i = order0[r]
+            if (bu[j] - au[i]) ** 2 + (bv[j] - av[i]) ** 2 <= radius ** 2:
+                found += 1
+    out_i = np.empty(found, np.int64)
+    out_j = np.empty(found, np.int64)
+    found = 0
+    for j in range(bu.size):
+        lo = np.searchsorted(sa0, pb0[j] - window, side="left")
+        hi = np.searchsorted(sa0, pb0[j] + window, side="right")
+        for r in range(lo, hi):
+            i = order0[r]
+            if (bu[j] - au[i]) ** 2 + (bv[j] - av[i]) ** 2 <= radius ** 2:
+                out_i[found] = i
+                out_j[found] = j
+                found += 1
+    return out_i, out_j
 
 
 @numba.njit(cache=True)
@@ -105,9 +144,11 @@ def count_at_least(sa: np.ndarray, sb: np.ndarray, edges: np.ndarray) -> np.ndar
 
 
 @numba.njit(cache=True)
-def _opposite_sectors(pa, pb, order_a, order_b, first):
+def _opposite_sectors(sa, sb, order_a, order_b, pa, pb, first):
     """Sectors h .. 2h - 1 (h = n/2) from sectors 0 .. h - 1 (`first`), edges 0 .. h.
 
+    sa, sb: the projections of a and b on the edges, each row sorted; order_*: the argsorts
+    that sorted them; pa, pb: the projections unsorted.
     Write s_r for how pb_r compares with pa_r (<, = or >) for a pair, on edge r. Sector k
     (k < h) holds the pairs with s_k in {>, =} (> for k = 0) and s_k+1 = <; its opposite
     m = k + h, on the negated edges, those with s_k in {<, =} and s_k+1 = > (or =, for the
@@ -117,20 +158,19 @@ def _opposite_sectors(pa, pb, order_a, order_b, first):
     sorted projections in linear time, and pairs of exactly equal projections, which are
     rare and visited one by one.
     """
-    h = pa.shape[0] - 1
-    pairs = pa.shape[1] * pb.shape[1]
+    h = sa.shape[0] - 1
+    pairs = sa.shape[1] * sb.shape[1]
     zero = np.zeros(1)
     out = np.zeros(h, np.int64)
     for k in range(h):
-        sa, sb = pa[k][order_a[k]], pb[k][order_b[k]]
-        ta, tb = pa[k + 1][order_a[k + 1]], pb[k + 1][order_b[k + 1]]
-        less_equal = count_at_least(sb, sa, zero)[0]  # L_k: pairs with pa_k - pb_k >= 0
-        below = pairs - count_at_least(ta, tb, zero)[0]  # B_k: not pb_k+1 - pa_k+1 >= 0
+        less_equal = count_at_least(sb[k], sa[k], zero)[0]  # L_k: pairs with pa_k - pb_k >= 0
+        below = pairs - count_at_least(sa[k + 1], sb[k + 1], zero)[0]  # B_k: not pb_k+1 >= pa_k+1
         c = less_equal - below + first[k]
         if k >= 1:
-            c -= _equal_pairs(sa, sb, order_a[k], order_b[k], pa[k + 1], pb[k + 1], -1)
+            c -= _equal_pairs(sa[k], sb[k], order_a[k], order_b[k], pa[k + 1], pb[k + 1], -1)
         if k < h - 1:
-            c -= _equal_pairs(ta, tb, order_a[k + 1], order_b[k + 1], pa[k], pb[k], 0)
+            c -= _equal_pairs(sa[k + 1], sb[k + 1], order_a[k + 1], order_b[k + 1], pa[k], pb[k],
+                              0)
         out[k] = c
     return out
 
@@ -155,15 +195,15 @@ def _equal_pairs(sa, sb, order_a, order_b, qa, qb, want):
 
 
 @numba.njit(parallel=True, cache=True)
-def _sweep_all(pa, pb, order_a, order_b, n):
-    """Counts of the sectors between consecutive edges of those given (rows of pa, pb: the
-    projections of a and b; order_*: their argsorts), of an axis of `n` sectors."""
-    out = np.zeros(pa.shape[0] - 1, np.int64)
-    for k in numba.prange(pa.shape[0] - 1):
+def _sweep_all(sa, sb, order_a, order_b, n):
+    """Counts of the sectors between consecutive edges of those given (rows of sa, sb: the
+    projections of a and b on them, each row sorted; order_*: the argsorts that sorted
+    them), of an axis of `n` sectors."""
+    out = np.zeros(sa.shape[0] - 1, np.int64)
+    for k in numba.prange(sa.shape[0] - 1):
         # sector 0 starts at -pi exclusive, the last ends at +pi inclusive (atan2's +pi)
-        out[k] = _wedge(pa[k][order_a[k]], pb[k][order_b[k]], order_a[k], order_b[k],
-                        pa[k + 1][order_a[k + 1]], pb[k + 1][order_b[k + 1]], order_a[k + 1],
-                        order_b[k + 1], k == 0, k == n - 1)
+        out[k] = _wedge(sa[k], sb[k], order_a[k], order_b[k], sa[k + 1], sb[k + 1],
+                        order_a[k + 1], order_b[k + 1], k == 0, k == n - 1)
     return out
 
 
@@ -172,36 +212,85 @@ def _wedge(pa, pb, pa_order, pb_order, qa, qb, qa_order, qb_order, lower_strict,
     """#pairs with pb >= pa (> if lower_strict) and qb < qa (<= if upper_closed).
 
     pa, pb, qa, qb: the two projections of a and b, each sorted ascending; *_order: the
-    argsorts that sorted them.
+    argsorts that sorted them. The bitset holds the larger cloud, the sweep goes over the
+    smaller one.
     """
     n = pa.size
     m = pb.size
-    # q rank of every a, and for every b the number of a with qa <= qb (< qb if upper_closed)
-    q_rank = np.empty(n, np.int64)
+    if m <= n:
+        return _sweep_b(pa, pb, pa_order, pb_order, qa, qb, qa_order, qb_order, lower_strict,
+                        upper_closed)
+    return _sweep_a(pa, pb, pa_order, pb_order, qa, qb, qa_order, qb_order, lower_strict,
+                    upper_closed)
+
+
+@numba.njit(cache=True)
+def _sweep_b(pa, pb, pa_order, pb_order, qa, qb, qa_order, qb_order, lower_strict,
+             upper_closed):
+    """`_wedge` with a's points as bits at their p ranks, b's swept in q order: each b
+    counts the a still set (qb < qa) among the first ranks (pa <= pb)."""
+    n = pa.size
+    m = pb.size
+    rank = np.empty(n, np.int64)
     for r in range(n):
-        q_rank[qa_order[r]] = r
-    q_below = np.empty(m, np.int64)
+        rank[pa_order[r]] = r
+    upto = np.empty(m, np.int64)  # for each b: the a with pa <= pb (< if lower_strict)
     r = 0
     for t in range(m):
-        while r < n and (qa[r] < qb[t] or (not upper_closed and qa[r] == qb[t])):
+        while r < n and (pa[r] < pb[t] or (not lower_strict and pa[r] == pb[t])):
             r += 1
-        q_below[qb_order[t]] = r
-    tree = np.zeros(n + 1, np.int64)
+        upto[pb_order[t]] = r
+    bits = np.full((n + 63) >> 6, ~np.uint64(0))
     total = 0
-    ia = 0
-    for jb in range(m):
-        p = pb[jb]
-        while ia < n and (pa[ia] < p or (not lower_strict and pa[ia] == p)):
-            r = q_rank[pa_order[ia]] + 1
-            while r <= n:
-                tree[r] += 1
-                r += r & -r
-            ia += 1
-        # of the ia a's inserted, those with qa <= qb (< qb if upper_closed) do not count
-        r = q_below[pb_order[jb]]
-        below = 0
-        while r > 0:
-            below += tree[r]
-            r -= r & -r
-        total += ia - below
+    s = 0
+    for t in range(m):
+        q = qb[t]
+        # clear the a with qa <= qb (< qb if upper_closed): they fail qb < qa (qb <= qa)
+        while s < n and (qa[s] < q or (not upper_closed and qa[s] == q)):
+            i = rank[qa_order[s]]
+            bits[i >> 6] &= ~(np.uint64(1) << np.uint64(i & 63))
+            s += 1
+        u = upto[qb_order[t]]
+        w = u >> 6
+        for k in range(w):
+            total += popcount(bits[k])
+        if u & 63:
+            total += popcount(bits[w] & ((np.uint64(1) << np.uint64(u & 63)) - np.uint64(1)))
+    return total
+
+
+@numba.njit(cache=True)
+def _sweep_a(pa, pb, pa_order, pb_order, qa, qb, qa_order, qb_order, lower_strict,
+             upper_closed):
+    """`_wedge` with b's points as bits at their p ranks, a's swept in q order: each a
+    counts the b already set (qb < qa) among the last ranks (pb >= pa)."""
+    n = pa.size
+    m = pb.size
+    rank = np.empty(m, np.int64)
+    for r in range(m):
+        rank[pb_order[r]] = r
+    start = np.empty(n, np.int64)  # for each a: the b with pb < pa (<= if lower_strict)
+    r = 0
+    for t in range(n):
+        while r < m and (pb[r] < pa[t] or (lower_strict and pb[r] == pa[t])):
+            r += 1
+        start[pa_order[t]] = r
+    words = (m + 63) >> 6
+    bits = np.zeros(words, np.uint64)
+    total = 0
+    s = 0
+    for t in range(n):
+        q = qa[t]
+        # set the b with qb < qa (<= qa if upper_closed)
+        while s < m and (qb[s] < q or (upper_closed and qb[s] == q)):
+            i = rank[qb_order[s]]
+            bits[i >> 6] |= np.uint64(1) << np.uint64(i & 63)
+            s += 1
+        u = start[qa_order[t]]
+        w = u >> 6
+        if u & 63:
+            total += popcount(bits[w] & ~((np.uint64(1) << np.uint64(u & 63)) - np.uint64(1)))
+            w += 1
+        for k in range(w, words):
+            total += popcount(bits[k])
     return total

@@ -1,18 +1,22 @@
 """`Simulator`: one pybullet DIRECT client, the table, the floor, the robot and the objects.
 
-One Simulator per worker (pybullet clients cannot be pickled), used as a context manager.
-Every scene starts from `reset()`, which rebuilds the world from nothing: pybullet's
-saveState/restoreState is not deterministic, a fresh world is. Generated URDFs are written
-once per Simulator into a private temporary folder.
+One Simulator per worker (pybullet clients cannot be pickled), used as a context manager,
+or `shared_simulator`'s, which a worker keeps from chunk to chunk. Every scene starts from
+`reset()`, which rebuilds the world from nothing: pybullet's saveState/restoreState is not
+deterministic, a fresh world is. Generated URDFs are written once per Simulator into a
+private temporary folder.
 Frame: the robot frame (docs/SPEC.md section 2): base at the origin on the table top (z = 0),
 x forward, y left, z up; metres, seconds, kg.
 """
 
 from __future__ import annotations
 
+import atexit
+import contextlib
 import logging
 import shutil
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -56,6 +60,7 @@ class Simulator:
         self.trace = None  # a meansend.world.trace.Trace to sample while stepping
         self.trace_every = 8
         self._steps = 0
+        self._reset_at = 0  # `_steps` at the last reset(): the trace samples count from it
         self._com: dict[int, np.ndarray] = {}  # body -> centre of mass in its URDF frame
         self.home: dict[bool, np.ndarray] = {}  # gripper -> the arm's joints at home
         self._statics: tuple[int, ...] = ()  # the table and the floor
@@ -78,6 +83,7 @@ class Simulator:
         """An empty world with the table (and the floor); returns their body ids."""
         c = self.client
         c.resetSimulation()
+        self._reset_at = self._steps
         self._com.clear()
         self.scenery = None
         c.setPhysicsEngineParameter(fixedTimeStep=self.cfg.time_step,
@@ -150,7 +156,7 @@ class Simulator:
             self.client.stepSimulation()
             self._steps += 1
             self.time += self.cfg.time_step
-            if self.trace is not None and self._steps % self.trace_every == 0:
+            if self.trace is not None and (self._steps - self._reset_at) % self.trace_every == 0:
                 self.trace.capture(self)
 
     def rest(self, bodies, max_steps: int, chunk: int = 12) -> int:
@@ -182,3 +188,33 @@ class Simulator:
         """Largest of the linear speed (m/s) and 0.1 m times the angular speed of a body."""
         lin, ang = self.client.getBaseVelocity(body)
         return max(float(np.linalg.norm(lin)), 0.1 * float(np.linalg.norm(ang)))
+
+
+_SHARED: dict[tuple[str, bool], Simulator] = {}
+
+
+@contextlib.contextmanager
+def shared_simulator(cfg: SimulateConfig, *, visual: bool = False) -> Iterator[Simulator]:
+    """This process's open Simulator for `cfg`, kept from one use to the next until the
+    process exits: a worker runs chunk after chunk, and each new one would pay again for a
+    pybullet client, its URDFs and the arm's home pose (and, rendering, the robot's meshes,
+    which `rebuild` keeps while the world is untouched). What a scene gives does not depend
+    on what ran before it in the client: simulate starts every scene from `reset()`, and
+    `rebuild` checks what it reuses. A use that raises closes the Simulator instead."""
+    key = (repr(cfg), visual)
+    sim = _SHARED.pop(key, None)  # out of the cache while in use
+    if sim is None:
+        sim = Simulator(cfg, visual=visual).__enter__()
+    try:
+        yield sim
+    except BaseException:
+        sim.__exit__(None, None, None)
+        raise
+    if _SHARED.setdefault(key, sim) is not sim:  # a nested use put one back first
+        sim.__exit__(None, None, None)
+
+
+@atexit.register
+def _close_shared() -> None:
+    while _SHARED:
+        _SHARED.popitem()[1].__exit__(None, None, None)
