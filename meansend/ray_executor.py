@@ -16,6 +16,7 @@ from __future__ import annotations
 import logging
 import os
 import socket
+import sys
 from collections.abc import Callable, Iterator
 from typing import Any, TypeVar
 
@@ -91,7 +92,15 @@ def connect(workers: int) -> Any:
 
 
 def _run_chunk(fn: Callable[[list[T]], list[R]], chunk: list[T]) -> list[R]:
-    return fn(chunk)
+    try:
+        return fn(chunk)
+    finally:
+        # Ray kills its workers when it shuts down, so nothing a worker keeps open from one
+        # task to the next is ever closed: each task closes the Simulators it opened (and
+        # their temporary folders), as a chunk of the process pool did before it kept them.
+        simulator = sys.modules.get("meansend.world.simulator")
+        if simulator is not None:
+            simulator.close_shared_simulators()
 
 
 _REMOTE: dict[str, Any] = {}  # the remote function, made once per process

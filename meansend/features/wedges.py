@@ -4,12 +4,12 @@ The angle of d = b - a in a plane lies in the sector [t_k, t_k+1) exactly when
 cross(e_k, d) >= 0 and cross(e_k+1, d) < 0, e_k the unit vector at the edge angle t_k.
 cross(e, d) = P_e(b) - P_e(a) with the projection P_e(p) = e_u p_v - e_v p_u, so a sector's
 count is the number of pairs with P_k(a) <= P_k(b) and P_k+1(a) > P_k+1(b): a dominance
-count. It is swept over the smaller cloud in P_k+1 order, with a bitset of the larger one
-(its points as bits at their P_k ranks) from which the points failing the P_k+1 condition
-are cleared as the sweep goes; each point of the smaller cloud then counts the set bits of
-a prefix (or suffix) of ranks: O(N + M + N M / 64) words a sector, which for a small toy
-beside a large object is a few times fewer operations than a Fenwick tree's
-O((N + M) log N) scattered ones. The first and last sector follow atan2's convention on the
+count. It is swept over the smaller cloud in P_k+1 order against a bitset of the larger
+one (its points as bits at their P_k ranks) that holds, at each step, the points meeting the
+P_k+1 condition; each point of the smaller cloud then counts the set bits of the prefix (or
+suffix) of ranks that meets the P_k one: O(N + M + N M / 64) words a sector, for a small toy
+beside a large object a few times fewer operations than a Fenwick tree's O((N + M) log N)
+scattered ones. The first and last sector follow atan2's convention on the
 negative u axis (angle +pi, the last bin); (nearly) coincident pairs are recounted apart.
 With an even bin count only half of the sectors are swept: the opposite half follows from
 half-plane counts (`_opposite_sectors`).

@@ -215,6 +215,7 @@ def shared_simulator(cfg: SimulateConfig, *, visual: bool = False) -> Iterator[S
 
 
 @atexit.register
-def _close_shared() -> None:
+def close_shared_simulators() -> None:
+    """Close every Simulator that `shared_simulator` keeps (at exit, or after a Ray task)."""
     while _SHARED:
         _SHARED.popitem()[1].__exit__(None, None, None)
