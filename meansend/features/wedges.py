@@ -102,27 +102,28 @@ def _near_pairs(sa0, order0, pb0, au, av, bu, bv, radius):
     near has projections within radius of each other (a margin covers their rounding), so
     only those a are measured."""
     window = radius * (1.0 + 1e-6) + 1e-15 * max(np.abs(sa0[0]), np.abs(sa0[-1]))
-    found = 0
-    for j in range(bu.size):
-        lo = np.searchsorted(sa0, pb0[j] - window, side="left")
-        hi = np.searchsorted(sa0, pb0[j] + window, side="right")
-        for r in range(lo, hi):
-            i = order0[r]
-            if (bu[j] - au[i]) ** 2 + (bv[j] - av[i]) ** 2 <= radius ** 2:
-                found += 1
-    out_i = np.empty(found, np.int64)
-    out_j = np.empty(found, np.int64)
-    found = 0
-    for j in range(bu.size):
-        lo = np.searchsorted(sa0, pb0[j] - window, side="left")
-        hi = np.searchsorted(sa0, pb0[j] + window, side="right")
-        for r in range(lo, hi):
-            i = order0[r]
-            if (bu[j] - au[i]) ** 2 + (bv[j] - av[i]) ** 2 <= radius ** 2:
-                out_i[found] = i
-                out_j[found] = j
-                found += 1
+    none = np.empty(0, np.int64)
+    found = _scan_near(sa0, order0, pb0, au, av, bu, bv, radius, window, none, none)
+    out_i, out_j = np.empty(found, np.int64), np.empty(found, np.int64)
+    _scan_near(sa0, order0, pb0, au, av, bu, bv, radius, window, out_i, out_j)
     return out_i, out_j
+
+
+@numba.njit(cache=True)
+def _scan_near(sa0, order0, pb0, au, av, bu, bv, radius, window, out_i, out_j):
+    """`_near_pairs`' search: the number of near pairs, the first of them written to out_*."""
+    found = 0
+    for j in range(bu.size):
+        lo = np.searchsorted(sa0, pb0[j] - window, side="left")
+        hi = np.searchsorted(sa0, pb0[j] + window, side="right")
+        for r in range(lo, hi):
+            i = order0[r]
+            if (bu[j] - au[i]) ** 2 + (bv[j] - av[i]) ** 2 <= radius ** 2:
+                if found < out_i.size:
+                    out_i[found] = i
+                    out_j[found] = j
+                found += 1
+    return found
 
 
 @numba.njit(cache=True)
