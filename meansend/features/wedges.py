@@ -6,13 +6,13 @@ cross(e, d) = P_e(b) - P_e(a) with the projection P_e(p) = e_u p_v - e_v p_u, so
 count is the number of pairs with P_k(a) <= P_k(b) and P_k+1(a) > P_k+1(b): a dominance
 count. It is swept over the smaller cloud in P_k+1 order against a bitset of the larger
 one (its points as bits at their P_k ranks) that holds, at each step, the points meeting the
-P_k+1 condition; each point of the smaller cloud then counts the set bits of the prefix (or
-suffix) of ranks that meets the P_k one: O(N + M + N M / 64) words a sector, for a small toy
-beside a large object a few times fewer operations than a Fenwick tree's O((N + M) log N)
-scattered ones. The first and last sector follow atan2's convention on the
-negative u axis (angle +pi, the last bin); (nearly) coincident pairs are recounted apart.
-With an even bin count only half of the sectors are swept: the opposite half follows from
-half-plane counts (`_opposite_sectors`).
+P_k+1 condition; each point of the smaller cloud then counts the set bits of the prefix of
+ranks that meets the P_k one: O(N + M + N M / 64) words a sector, for a small toy beside a
+large object a few times fewer operations than a Fenwick tree's O((N + M) log N) scattered
+ones. The first and last sector follow atan2's convention on the negative u axis (angle +pi,
+the last bin); (nearly) coincident pairs are recounted apart. With an even bin count only
+half of the sectors are swept: the opposite half follows from half-plane counts
+(`_opposite_sectors`).
 """
 
 from __future__ import annotations
@@ -214,20 +214,19 @@ def _wedge(pa, pb, pa_order, pb_order, qa, qb, qa_order, qb_order, lower_strict,
 
     pa, pb, qa, qb: the two projections of a and b, each sorted ascending; *_order: the
     argsorts that sorted them. The bitset holds the larger cloud, the sweep goes over the
-    smaller one.
+    smaller one: with b the larger, the clouds trade places on negated projections (pb >= pa
+    is -pa >= -pb, qb < qa is -qa < -qb; negation is exact, and reverses the sorted order).
     """
-    n = pa.size
-    m = pb.size
-    if m <= n:
-        return _sweep_b(pa, pb, pa_order, pb_order, qa, qb, qa_order, qb_order, lower_strict,
-                        upper_closed)
-    return _sweep_a(pa, pb, pa_order, pb_order, qa, qb, qa_order, qb_order, lower_strict,
-                    upper_closed)
+    if pb.size <= pa.size:
+        return _sweep(pa, pb, pa_order, pb_order, qa, qb, qa_order, qb_order, lower_strict,
+                      upper_closed)
+    return _sweep(-pb[::-1], -pa[::-1], pb_order[::-1], pa_order[::-1], -qb[::-1], -qa[::-1],
+                  qb_order[::-1], qa_order[::-1], lower_strict, upper_closed)
 
 
 @numba.njit(cache=True)
-def _sweep_b(pa, pb, pa_order, pb_order, qa, qb, qa_order, qb_order, lower_strict,
-             upper_closed):
+def _sweep(pa, pb, pa_order, pb_order, qa, qb, qa_order, qb_order, lower_strict,
+           upper_closed):
     """`_wedge` with a's points as bits at their p ranks, b's swept in q order: each b
     counts the a still set (qb < qa) among the first ranks (pa <= pb)."""
     n = pa.size
@@ -257,41 +256,4 @@ def _sweep_b(pa, pb, pa_order, pb_order, qa, qb, qa_order, qb_order, lower_stric
             total += popcount(bits[k])
         if u & 63:
             total += popcount(bits[w] & ((np.uint64(1) << np.uint64(u & 63)) - np.uint64(1)))
-    return total
-
-
-@numba.njit(cache=True)
-def _sweep_a(pa, pb, pa_order, pb_order, qa, qb, qa_order, qb_order, lower_strict,
-             upper_closed):
-    """`_wedge` with b's points as bits at their p ranks, a's swept in q order: each a
-    counts the b already set (qb < qa) among the last ranks (pb >= pa)."""
-    n = pa.size
-    m = pb.size
-    rank = np.empty(m, np.int64)
-    for r in range(m):
-        rank[pb_order[r]] = r
-    start = np.empty(n, np.int64)  # for each a: the b with pb < pa (<= if lower_strict)
-    r = 0
-    for t in range(n):
-        while r < m and (pb[r] < pa[t] or (lower_strict and pb[r] == pa[t])):
-            r += 1
-        start[pa_order[t]] = r
-    words = (m + 63) >> 6
-    bits = np.zeros(words, np.uint64)
-    total = 0
-    s = 0
-    for t in range(n):
-        q = qa[t]
-        # set the b with qb < qa (<= qa if upper_closed)
-        while s < m and (qb[s] < q or (upper_closed and qb[s] == q)):
-            i = rank[qb_order[s]]
-            bits[i >> 6] |= np.uint64(1) << np.uint64(i & 63)
-            s += 1
-        u = start[qa_order[t]]
-        w = u >> 6
-        if u & 63:
-            total += popcount(bits[w] & ~((np.uint64(1) << np.uint64(u & 63)) - np.uint64(1)))
-            w += 1
-        for k in range(w, words):
-            total += popcount(bits[k])
     return total
