@@ -1,9 +1,9 @@
 # The two entry points of the README: `make repro` (the main job) and `make test`.
-# The interpreter the venv is made from: the system's CPython 3.11 where it has venv (Debian's
-# and Ubuntu's are built with PGO and LTO), else the first python3.11 or python3 on PATH. A
-# pyenv build, often first on PATH, has neither unless asked for at build time, and runs pure
-# Python 1.6x slower: scikit-learn's work per tree and DVC's per stage are pure Python
-# (docs/SPEED.md). `make PYTHON=/path/to/python3.11 ...` chooses another.
+# The interpreter the venv is made from: the system's CPython 3.11 where it has venv
+# (Debian's is built with profile-guided optimisation and LTO), else the first python3.11 or
+# python3 on PATH. A pyenv build, often first on PATH, has neither unless asked for at build
+# time, and runs pure Python 1.6x slower: scikit-learn's work per tree and DVC's per stage are
+# pure Python (docs/SPEED.md). `make PYTHON=/path/to/python3.11 ...` chooses another.
 SYSTEM_PYTHON := $(shell /usr/bin/python3.11 -c 'import ensurepip, sqlite3' 2>/dev/null && echo /usr/bin/python3.11)
 PYTHON ?= $(or $(SYSTEM_PYTHON),$(shell command -v python3.11 || command -v python3))
 VENV := .venv
