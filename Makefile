@@ -1,10 +1,11 @@
 # The two entry points of the README: `make repro` (the main job) and `make test`.
 # The interpreter the venv is made from, unless PYTHON is given: the system's CPython 3.11
 # where it can make a venv with sqlite3 (DVC needs it), else the first python3.11 or python3
-# on PATH. A distribution's build is optimised (PGO, LTO) where a default pyenv build is not,
-# and scikit-learn's work per tree and DVC's per stage are pure Python (docs/SPEED.md).
+# on PATH, probed only when a recipe needs it. A distribution's build is optimised (PGO, LTO)
+# where a default pyenv build is not, and scikit-learn's work per tree and DVC's per stage are
+# pure Python (docs/SPEED.md).
 ifeq ($(origin PYTHON),undefined)
-PYTHON := $(or $(shell /usr/bin/python3.11 -c 'import ensurepip, sqlite3' 2>/dev/null && echo /usr/bin/python3.11),$(shell command -v python3.11 || command -v python3))
+PYTHON = $(or $(shell /usr/bin/python3.11 -c 'import ensurepip, sqlite3' 2>/dev/null && echo /usr/bin/python3.11),$(shell command -v python3.11 || command -v python3))
 endif
 VENV := .venv
 BIN := $(VENV)/bin
