@@ -1,20 +1,25 @@
 """Fan-out over scenes: ordered chunks in a process pool, with a progress bar.
 
-Workers are spawned, not forked, so that no pybullet client or other state of the parent
-leaks into them; each chunk opens what it needs (a simulator) inside the worker. Results
-always come back in item order, so outputs do not depend on the number of workers.
+Workers are never forked from the parent, so that no pybullet client or other state of the
+parent leaks into them; each chunk opens what it needs (a simulator) inside the worker. They
+are spawned (a fresh interpreter each), or, in a stage process, forked from a fork server
+that the stage starts before its own imports, with the modules its workers need already
+imported (`start_fork_server`): the workers then start without importing them again, and the
+server's imports overlap the stage's. Results always come back in item order, so outputs do
+not depend on the number of workers, nor on how the workers started.
 With env MEANSEND_EXECUTOR=ray the chunks run as Ray tasks instead, on a cluster or a Ray
 started for the stage (`meansend.ray_executor`), with the same order and the same bound on
 the chunks in flight; the default, `local`, is the process pool.
-A spawned worker re-imports the parent's main script (all but its `__main__` block): the
-stage scripts that fan out therefore import the library inside `main()`, so that a worker
-loads only what its task needs (not rerun, for one).
+A spawned worker, and the fork server, re-import the parent's main script (all but its
+`__main__` block): the stage scripts that fan out therefore import the library inside
+`main()`, so that a worker loads only what its task needs (not rerun, for one).
 """
 
 from __future__ import annotations
 
 import itertools
 import multiprocessing
+import multiprocessing.forkserver
 import os
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -39,6 +44,25 @@ def _lazy_chunks(items: Iterable[T], chunk_size: int) -> Iterator[list[T]]:
 
 
 EXECUTORS = ("local", "ray")
+# How the process pool starts its workers: "spawn", or "forkserver" once `start_fork_server` ran.
+_start_method = "spawn"
+
+
+def start_fork_server(modules: Sequence[str]) -> None:
+    """Start this process's fork server now, importing `modules` in it, and have every later
+    pool fork its workers from that server instead of spawning them.
+
+    For a stage process, before it imports its own modules (`meansend.stage.run_stage`): a
+    forked worker has the server's working directory and environment, as they were when it
+    started, so a process that changes either later must not call this. Where the platform
+    has no fork server, workers are spawned as before.
+    """
+    global _start_method
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return
+    multiprocessing.set_forkserver_preload(list(modules))
+    multiprocessing.forkserver.ensure_running()  # returns at once; the server imports meanwhile
+    _start_method = "forkserver"
 
 
 def executor() -> str:
@@ -98,7 +122,7 @@ def imap_chunks(fn: Callable[[list[T]], list[R]], items: Iterable[T], *, workers
                 bar.update(len(chunk))
                 yield result
             return
-        context = multiprocessing.get_context("spawn")
+        context = multiprocessing.get_context(_start_method)
         with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
             for result, size in sliding_window(lambda chunk: pool.submit(fn, chunk),
                                                Future.result, chunks, workers * in_flight,

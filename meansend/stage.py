@@ -6,10 +6,10 @@ import argparse
 import logging
 import os
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 from meansend.errors import MeansendError
-from meansend.parallel import executor
+from meansend.parallel import executor, start_fork_server
 
 
 def default_workers() -> int:
@@ -34,10 +34,14 @@ def stage_parser(description: str, *, action: bool = True) -> argparse.ArgumentP
 
 
 def run_stage(main: Callable[[argparse.Namespace], None], parser: argparse.ArgumentParser,
-              argv: list[str] | None = None) -> None:
+              argv: list[str] | None = None, *, worker_modules: Sequence[str] = ()) -> None:
     """Parse `argv`, run `main(args)`; a MeansendError becomes one line on stderr and exit status 2.
 
-    A bug (any other exception) keeps its traceback and exit status 1.
+    A bug (any other exception) keeps its traceback and exit status 1. `worker_modules`: what
+    the stage's pool workers import (the module of the function they run); given, with more
+    than one worker and the local executor, a fork server is started with them before `main`
+    (`meansend.parallel.start_fork_server`). A stage script's `__main__` block gives them; a
+    test calling this in-process does not, and its pools spawn their workers.
     """
     logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s", stream=sys.stderr)
     args = parser.parse_args(argv)
@@ -46,7 +50,9 @@ def run_stage(main: Callable[[argparse.Namespace], None], parser: argparse.Argum
             args.workers = default_workers()
         if args.workers is not None and args.workers < 1:
             raise MeansendError(f"--workers: must be >= 1, got {args.workers}")
-        executor()  # a bad MEANSEND_EXECUTOR fails before any work
+        where = executor()  # a bad MEANSEND_EXECUTOR fails before any work
+        if worker_modules and (getattr(args, "workers", None) or 1) > 1 and where == "local":
+            start_fork_server(worker_modules)
         main(args)
     except MeansendError as exc:
         print(f"error: {exc}", file=sys.stderr)

@@ -75,4 +75,4 @@ def parser() -> argparse.ArgumentParser:
 
 
 if __name__ == "__main__":
-    run_stage(main, parser())
+    run_stage(main, parser(), worker_modules=("meansend.segmentation",))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 import textwrap
@@ -83,3 +84,46 @@ def test_called_from_a_test_it_returns():
     parser = stage_parser("a stage called in-process", action=False)
     assert run_stage(lambda args: ran.append(args.workers), parser, ["--workers", "3"]) is None
     assert ran == [3]
+
+
+
+# A stage script whose pool workers report where they ran and what they had imported before
+# their chunk came: `json.tool` stands for a worker module (the script does not import it).
+POOL_SCRIPT = textwrap.dedent("""
+    import json, os, sys
+    from meansend.parallel import map_chunks
+    from meansend.stage import run_stage, stage_parser
+
+    def where(chunk):
+        return [[x * x, "json.tool" in sys.modules, os.getpid(), os.getppid()] for x in chunk]
+
+    def main(args):
+        rows = map_chunks(where, range(24), workers=args.workers, desc="t", chunk_size=3)
+        print(json.dumps({"pid": os.getpid(), "rows": rows}))
+
+    if __name__ == "__main__":
+        run_stage(main, stage_parser("pool", action=False), worker_modules=("json.tool",))
+""")
+
+
+def _run_pool(tmp_path: Path, workers: int) -> dict:
+    script = tmp_path / "pool_stage.py"
+    script.write_text(POOL_SCRIPT)
+    done = subprocess.run([sys.executable, str(script), "--workers", str(workers)],
+                          capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout)
+
+
+def test_a_stage_forks_its_workers_from_a_server_that_imported_their_modules(tmp_path):
+    one, two = _run_pool(tmp_path, 1), _run_pool(tmp_path, 2)
+    squares = [x * x for x in range(24)]
+    assert [r[0] for r in one["rows"]] == [r[0] for r in two["rows"]] == squares
+    # one worker: every chunk in the stage's own process, and no server started
+    assert {r[2] for r in one["rows"]} == {one["pid"]}
+    assert not any(r[1] for r in one["rows"])
+    # two: in other processes, whose parent is the fork server (a spawned worker's would be
+    # the stage), started with the module already imported
+    assert two["pid"] not in {r[2] for r in two["rows"]}
+    assert two["pid"] not in {r[3] for r in two["rows"]}
+    assert all(r[1] for r in two["rows"])
