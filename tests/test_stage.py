@@ -86,7 +86,6 @@ def test_called_from_a_test_it_returns():
     assert ran == [3]
 
 
-
 # A stage script whose pool workers report where they ran and what they had imported before
 # their chunk came: `json.tool` stands for a worker module (the script does not import it).
 POOL_SCRIPT = textwrap.dedent("""
