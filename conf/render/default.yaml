@@ -5,7 +5,7 @@ camera:
   up: [0.0, 0.0, 1.0]
   width: 640                 # pixels
   height: 480
-  focal_px: 580.0            # 57.8 x 44.9 degrees at 640 x 480
+  focal_px: 580.0            # 57.8 x 45.0 degrees at 640 x 480
   near: 0.8                  # metres; the sensor's range: depth outside [near, far] is NaN
   far: 4.0
   clip_near: 0.05            # the renderer's frustum, wider than the range, so near things occlude
