@@ -36,7 +36,8 @@ repro: setup
 	$(BIN)/meansend params --check
 	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/dvc repro
 
-# The whole pipeline on the tiny profile, as an experiment (params.yaml is left as it was).
+# The whole pipeline on the tiny profile, as an experiment. Like any `dvc exp run`, it leaves the
+# experiment in the workspace (params.yaml, the locks, data/, reports/): README, Experiments.
 tiny: setup
 	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/dvc exp run -S profile=tiny
 

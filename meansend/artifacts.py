@@ -25,6 +25,7 @@ from meansend.errors import ArtifactError
 SCHEMA_VERSION = "1"
 VERSION_KEY = "meansend.schema_version"
 PARAMS_KEY = "meansend.params_hash"
+ACTION_KEY = "meansend.action"  # the action a per-action table was made for
 
 
 def params_hash(params: Mapping[str, Any]) -> str:
@@ -210,10 +211,11 @@ def check_schema(path: str | Path, actual: pa.Schema, expected: pa.Schema) -> No
 
 
 def check_stamp(path: str | Path, metadata: Mapping[str, str],
-                params: Mapping[str, Any] | None = None, version: str = SCHEMA_VERSION) -> None:
-    """The schema `version` this code writes for the file, and, where the reader knows the
-    params that made it, their hash; a foreign or stale artifact is an ArtifactError naming
-    the file."""
+                params: Mapping[str, Any] | None = None, version: str = SCHEMA_VERSION,
+                action: str | None = None) -> None:
+    """The schema `version` this code writes for the file, and, where the reader knows them,
+    the hash of the params that made it and the action it was made for; a foreign or stale
+    artifact is an ArtifactError naming the file."""
     found = metadata.get(VERSION_KEY)
     if found is None:
         raise ArtifactError(f"{path}: not a meansend artifact (no {VERSION_KEY} in its metadata)")
@@ -225,23 +227,33 @@ def check_stamp(path: str | Path, metadata: Mapping[str, str],
         if found != expected:
             raise ArtifactError(f"{path}: made with other params than params.yaml's (hash {found}, "
                                 f"expected {expected}): run the stage that makes it again")
+    if action is not None:
+        check_action(path, metadata, action)
 
 
-def _checked(path: str | Path, schema: pa.Schema,
-             params: Mapping[str, Any] | None) -> pq.ParquetFile:
+def check_action(path: str | Path, metadata: Mapping[str, str], action: str) -> None:
+    """A per-action artifact must have been made for `action`; else an ArtifactError."""
+    if metadata.get(ACTION_KEY) != action:
+        raise ArtifactError(f"{path}: made for action {metadata.get(ACTION_KEY)!r}, not {action!r} "
+                            "(another action's artifact)")
+
+
+def _checked(path: str | Path, schema: pa.Schema, params: Mapping[str, Any] | None,
+             action: str | None) -> pq.ParquetFile:
     file = _open(path)
     meta = file.schema_arrow.metadata or {}
     check_stamp(path, {k.decode(): v.decode() for k, v in meta.items()}, params,
-                schema_version(schema))
+                schema_version(schema), action)
     check_schema(path, file.schema_arrow, schema)
     return file
 
 
 def read_table(path: str | Path, schema: pa.Schema, columns: list[str] | None = None, *,
-               params: Mapping[str, Any] | None = None) -> pa.Table:
+               params: Mapping[str, Any] | None = None, action: str | None = None) -> pa.Table:
     """Read a Parquet artifact, checked against `schema` and its stamp (`check_stamp`: the
-    version `schema` declares, and the hash of `params` if given); only `columns` if given."""
-    file = _checked(path, schema, params)
+    version `schema` declares, the hash of `params` and the `action` if given); only
+    `columns` if given."""
+    file = _checked(path, schema, params, action)
     try:
         return file.read(columns=columns)
     except (pa.ArrowException, OSError) as exc:
@@ -251,9 +263,10 @@ def read_table(path: str | Path, schema: pa.Schema, columns: list[str] | None = 
 
 def iter_batches(path: str | Path, schema: pa.Schema, *, batch_size: int = 64,
                  columns: list[str] | None = None,
-                 params: Mapping[str, Any] | None = None) -> Iterator[pa.RecordBatch]:
+                 params: Mapping[str, Any] | None = None,
+                 action: str | None = None) -> Iterator[pa.RecordBatch]:
     """Stream a large artifact (rendered frames) in record batches, checked as `read_table` does."""
-    file = _checked(path, schema, params)
+    file = _checked(path, schema, params, action)
     try:
         yield from file.iter_batches(batch_size=batch_size, columns=columns)
     except (pa.ArrowException, OSError) as exc:
@@ -291,6 +304,8 @@ def read_json(path: str | Path) -> Any:
         return json.loads(path.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:
         raise ArtifactError(f"{path}: not valid JSON (line {exc.lineno})") from None
+    except UnicodeDecodeError as exc:
+        raise ArtifactError(f"{path}: not valid UTF-8 (byte {exc.start})") from None
 
 
 def _nan_to_none(obj: Any) -> Any:

@@ -99,8 +99,17 @@ def read_camera(path: str | Path) -> Camera:
     for key in ("width", "height"):
         if values[key] != int(values[key]) or values[key] < 1:
             raise CloudError(f"{source}: intrinsics.{key}: expected a positive whole number")
+    for key in ("fx", "fy"):  # back-projection divides by them
+        if values[key] <= 0:
+            raise CloudError(f"{source}: intrinsics.{key}: expected a positive focal length in "
+                             f"pixels, got {values[key]:g}")
     near = _number(k, "near", source, "intrinsics") if "near" in k else 0.0
     far = _number(k, "far", source, "intrinsics") if "far" in k else math.inf
+    if near < 0:
+        raise CloudError(f"{source}: intrinsics.near: expected a distance >= 0 metres, got {near:g}")
+    if far <= near:  # every reading would be dropped as out of range
+        raise CloudError(f"{source}: intrinsics.far: expected more than near ({near:g} m), "
+                         f"got {far:g}")
     intrinsics = Intrinsics(width=int(values["width"]), height=int(values["height"]),
                             fx=values["fx"], fy=values["fy"], cx=values["cx"], cy=values["cy"],
                             near=near, far=far, clip_near=near, clip_far=far)

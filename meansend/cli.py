@@ -21,13 +21,16 @@ def _params(args: argparse.Namespace) -> None:
     # Composition validates already (hydra_schema); again here, so nothing invalid is written.
     composed = yaml.safe_load(text)
     to_dataclass(Config, composed, "", complete=True)
+    from meansend.learning.estimators import check_estimator
+
+    check_estimator(composed["train"]["estimator"])  # scikit-learn checks settings when fitting
     out = Path(args.out)
     if args.check:
         if not out.is_file():
             raise MeansendError(f"{out}: no such file (run `meansend params`)")
         try:
             current = yaml.safe_load(out.read_text(encoding="utf-8"))
-        except yaml.YAMLError:
+        except (yaml.YAMLError, UnicodeDecodeError):
             raise MeansendError(f"{out}: not valid YAML (run `meansend params`)") from None
         differ = key_diff(current, composed, (str(out), f"{args.conf}/"))
         if differ:

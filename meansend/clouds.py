@@ -45,8 +45,9 @@ def read_cloud(path: str | Path) -> np.ndarray:
         raise CloudError(f"{path}: not a readable {path.suffix[1:].upper()} point cloud "
                          f"({reason[:80]})") from None
     points = np.asarray(points)
-    if points.ndim != 2 or points.shape[1] != 3 or not np.issubdtype(points.dtype, np.number):
-        raise CloudError(f"{path}: expected (N, 3) numbers, got shape {points.shape} "
+    # kinds i, u, f: integers and floats; complex, bool, strings, dates and records are refused
+    if points.ndim != 2 or points.shape[1] != 3 or points.dtype.kind not in "iuf":
+        raise CloudError(f"{path}: expected (N, 3) real numbers, got shape {points.shape} "
                          f"of {points.dtype}")
     if len(points) == 0:
         raise CloudError(f"{path}: no points")

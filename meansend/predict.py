@@ -139,23 +139,34 @@ def card_featurize(card: Mapping[str, Any], source: Path) -> FeaturizeConfig:
 
 
 def choose_space(card: Mapping[str, Any], action: str, space: str | None, source: Path) -> str:
-    """The space to predict with: `space` if given (known and fitted), else the card's default."""
+    """The space to predict with: `space` if given, else the card's default; either must be a
+    known, fitted space that is not an oracle."""
     spaces = card["spaces"]
     if space is None:
         space = card["default_space"]
         if space is None:
             raise ArtifactError(f"{source}: {action} has no fitted model (too few balanced "
                                 "scenes of both outcomes)")
-        return space
-    if space in ORACLE:
-        raise MeansendError(f"--space {space}: the {space!r} space reads the ground-truth "
-                            "relation, which a novel scene does not have")
-    if space not in spaces:
-        raise MeansendError(f"--space {space}: unknown space for {action} "
-                            f"(known: {', '.join(s for s in spaces if s not in ORACLE)})")
+        if not isinstance(space, str):
+            raise ArtifactError(f"{source}: default_space: expected a space name, got {space!r}")
+        refuse_space(space, action, spaces, f"{source}: default_space {space!r}", ArtifactError)
+    else:
+        refuse_space(space, action, spaces, f"--space {space}", MeansendError)
     if not spaces[space].get("fitted"):
         raise ArtifactError(f"{source}: {action} has no {space} model ({spaces[space].get('reason')})")
     return space
+
+
+def refuse_space(space: str, action: str, spaces: Mapping[str, Any], name: str,
+                 error: type[MeansendError]) -> None:
+    """Raise `error`, its message led by `name` (the flag or card key that gave `space`), if
+    `space` is an oracle or not among the card's `spaces`."""
+    if space in ORACLE:
+        raise error(f"{name}: the {space!r} space reads the ground-truth relation, which a "
+                    "novel scene does not have")
+    if space not in spaces:
+        raise error(f"{name}: unknown space for {action} "
+                    f"(known: {', '.join(s for s in spaces if s not in ORACLE)})")
 
 
 def predict_scene(other: np.ndarray, toy: np.ndarray, *, models: str | Path,
@@ -180,6 +191,8 @@ def predict_scene(other: np.ndarray, toy: np.ndarray, *, models: str | Path,
             raise ArtifactError(f"{source}: the {chosen} model reads features "
                                 f"{entry.get('order')}, this meansend builds {order} "
                                 "(re-run train)")
+        if not isinstance(entry.get("file"), str):
+            raise ArtifactError(f"{source}: spaces.{chosen}.file: missing (the model's file name)")
         model = load_model(folder / entry["file"])
         x = features[key].matrix(chosen)
         if getattr(model, "n_features_in_", x.shape[1]) != x.shape[1]:

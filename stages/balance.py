@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import logging
 
-from meansend.artifacts import read_table, write_json, write_table
+from meansend.artifacts import ACTION_KEY, read_table, write_json, write_table
 from meansend.config import load_params, stamp_params
 from meansend.learning.balance import OBJECTS_SCHEMA, balance, check_objects, unseen_mask
 from meansend.learning.spaces import read_features
@@ -18,15 +18,16 @@ def main(args: argparse.Namespace) -> None:
     cfg = load_params(args.params)
     cfg.action(args.action)
     check_objects(cfg.balance.unseen_objects)
-    features = read_features(args.features, params=stamp_params(cfg, "featurize", args.action))
-    objects = read_table(args.trials, OBJECTS_SCHEMA,
-                         params=stamp_params(cfg, "simulate", args.action)).select(OBJECTS_SCHEMA.names)
+    features = read_features(args.features, params=stamp_params(cfg, "featurize", args.action),
+                             action=args.action)
+    objects = read_table(args.trials, OBJECTS_SCHEMA, params=stamp_params(cfg, "simulate", args.action),
+                         action=args.action).select(OBJECTS_SCHEMA.names)
     unseen = unseen_mask(objects, features.scene_id, cfg.balance.unseen_objects, args.trials)
     result = balance(features.scene_id, features.success, features.cog_distance,
                      action=args.action, seed=cfg.seed, test_fraction=cfg.balance.test_fraction,
                      caliper=cfg.balance.caliper, unseen=unseen)
     params = stamp_params(cfg, "balance", args.action)
-    write_table(args.out, result.table(), params=params, metadata={"meansend.action": args.action})
+    write_table(args.out, result.table(), params=params, metadata={ACTION_KEY: args.action})
     write_json(args.report, {"action": args.action,
                              "unseen_objects": list(cfg.balance.unseen_objects), **result.report})
     r = result.report

@@ -30,9 +30,10 @@ def main(args: argparse.Namespace) -> None:
     for action in actions:
         cfg.action(action)
         source = Path(args.predictions) / action / "predictions.parquet"
-        predictions = read_table(source, PREDICTIONS_SCHEMA, params=stamp_params(cfg, "train", action))
+        predictions = read_table(source, PREDICTIONS_SCHEMA, params=stamp_params(cfg, "train", action),
+                                 action=action)
         features = read_features(Path(args.features) / action / "features.parquet",
-                                 params=stamp_params(cfg, "featurize", action))
+                                 params=stamp_params(cfg, "featurize", action), action=action)
         table[action] = relation_phi(predictions, features, space, threshold, str(source),
                                      rng=learning_rng(cfg.seed, action, "bootstrap", 3),
                                      replicates=cfg.evaluate.bootstrap, level=cfg.evaluate.ci)

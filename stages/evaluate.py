@@ -31,7 +31,7 @@ def main(args: argparse.Namespace) -> None:
     for action in actions:
         cfg.action(action)
         parts = read_curve_predictions(
-            Path(args.curves) / action / "curve_predictions.parquet", spaces)
+            Path(args.curves) / action / "curve_predictions.parquet", spaces, action)
         summaries[action] = summarise_action(parts, spaces, action=action, seed=cfg.seed,
                                              level=e.ci, replicates=e.bootstrap, bins=e.ece_bins)
         if not summaries[action].n_test:

@@ -14,7 +14,7 @@ log = logging.getLogger("featurize")
 def main(args: argparse.Namespace) -> None:
     # Imported here, not at the top: the pool's spawned workers re-import this script,
     # and should not each pay for rerun and the rest (see meansend.parallel).
-    from meansend.artifacts import read_table, write_table
+    from meansend.artifacts import ACTION_KEY, read_table, write_table
     from meansend.config import load_params, stamp_params
     from meansend.features import pca_state
     from meansend.features.table import FEATURES_OPTIONS, TRIALS_COLUMNS, featurize
@@ -25,14 +25,14 @@ def main(args: argparse.Namespace) -> None:
     cfg = load_params(args.params)
     cfg.action(args.action)
     trials = read_table(args.trials, TRIALS_COLUMNS,
-                        params=stamp_params(cfg, "simulate", args.action))
+                        params=stamp_params(cfg, "simulate", args.action), action=args.action)
     points = read_table(args.points, POINTS_SCHEMA,
-                        params=stamp_params(cfg, "segment", args.action))
+                        params=stamp_params(cfg, "segment", args.action), action=args.action)
     table, scenes, dropped = featurize(trials, points, cfg.featurize, workers=args.workers,
                                        points_source=args.points, trials_source=args.trials)
     # the dropped scenes and why, recorded in the file itself (no key when there are none,
     # so that a run without drops writes the bytes it always did)
-    metadata = {"meansend.action": args.action}
+    metadata = {ACTION_KEY: args.action}
     if dropped:
         metadata["meansend.dropped"] = json.dumps({str(k): v for k, v in dropped.items()})
     write_table(args.out, table, params=stamp_params(cfg, "featurize", args.action),

@@ -16,7 +16,7 @@ def main(args: argparse.Namespace) -> None:
     # and should not each pay for rerun and the rest (see meansend.parallel).
     import numpy as np
 
-    from meansend.artifacts import TableWriter, read_table, unique_ids
+    from meansend.artifacts import ACTION_KEY, TableWriter, read_table, unique_ids
     from meansend.config import load_params, section_hash_input, stamp_params
     from meansend.recording import clear_layer, open_recording, recording_path
     from meansend.recording.camera import log_camera, log_images
@@ -35,8 +35,8 @@ def main(args: argparse.Namespace) -> None:
 
     cfg = load_params(args.params)
     cfg.action(args.action)
-    trials = read_table(args.trials, TRIALS_SCHEMA,
-                        params=stamp_params(cfg, "simulate", args.action)).to_pylist()
+    trials = read_table(args.trials, TRIALS_SCHEMA, params=stamp_params(cfg, "simulate", args.action),
+                        action=args.action).to_pylist()
     unique_ids(args.trials, (t["scene_id"] for t in trials))
     camera = camera_from_config(cfg.render.camera)
     job = RenderJob(cfg.seed, args.action, cfg.simulate, cfg.render)
@@ -45,7 +45,8 @@ def main(args: argparse.Namespace) -> None:
     k = camera.intrinsics
     codec = DepthCodec.of(cfg.render)
     drawn, kept = [], []  # fractions of the image, per frame
-    with TableWriter(args.out, FRAMES_SCHEMA, params=params, metadata=frames_metadata(camera, codec),
+    metadata = {**frames_metadata(camera, codec), ACTION_KEY: args.action}
+    with TableWriter(args.out, FRAMES_SCHEMA, params=params, metadata=metadata,
                      rows_per_group=WINDOWS_PER_ROW_GROUP, options=FRAMES_OPTIONS) as out:
         for frames in render_frames(trials, job, workers=args.workers):
             out.write(frames_table(frames, codec))

@@ -13,7 +13,14 @@ log = logging.getLogger("segment")
 def main(args: argparse.Namespace) -> None:
     # Imported here, not at the top: the pool's spawned workers re-import this script,
     # and should not each pay for rerun and the rest (see meansend.parallel).
-    from meansend.artifacts import read_metadata, read_table, write_json, write_table
+    from meansend.artifacts import (
+        ACTION_KEY,
+        check_action,
+        read_metadata,
+        read_table,
+        write_json,
+        write_table,
+    )
     from meansend.config import load_params, stamp_params
     from meansend.recording import clear_layer, open_recording, recording_path
     from meansend.recording.camera import log_colour_segmentation, log_points
@@ -34,9 +41,11 @@ def main(args: argparse.Namespace) -> None:
     cfg = load_params(args.params)
     cfg.action(args.action)
     trials = trial_inputs(read_table(args.trials, TRIALS_SCHEMA,
-                                     params=stamp_params(cfg, "simulate", args.action)),
+                                     params=stamp_params(cfg, "simulate", args.action),
+                                     action=args.action),
                           args.trials)
     metadata = read_metadata(args.frames)
+    check_action(args.frames, metadata, args.action)
     job = SegmentJob(camera_from_metadata(metadata, args.frames), cfg.segment, known_colours(),
                      codec_from_metadata(metadata, args.frames))
     clear_layer(args.rerun)
@@ -52,9 +61,11 @@ def main(args: argparse.Namespace) -> None:
                     for cloud in clouds:
                         log_points(rec, cloud.role, cloud.points)
     params = stamp_params(cfg, "segment", args.action)
-    write_table(args.out, points_table(scenes), params=params, options=POINTS_OPTIONS)
+    metadata = {ACTION_KEY: args.action}
+    write_table(args.out, points_table(scenes), params=params, metadata=metadata,
+                options=POINTS_OPTIONS)
     dropped = dropped_table(scenes)
-    write_table(args.dropped, dropped, params=params)
+    write_table(args.dropped, dropped, params=params, metadata=metadata)
     report = segment_report(scenes)
     write_json(args.report, {"action": args.action, **report})
     log.info("%s: read %d frames, kept %d scenes, dropped %d objects %s; IoU median %.3f, "

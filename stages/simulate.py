@@ -14,7 +14,7 @@ log = logging.getLogger("simulate")
 def main(args: argparse.Namespace) -> None:
     # Imported here, not at the top: the pool's spawned workers re-import this script,
     # and should not each pay for rerun and the rest (see meansend.parallel).
-    from meansend.artifacts import write_json, write_table
+    from meansend.artifacts import ACTION_KEY, write_json, write_table
     from meansend.config import load_params, stamp_params
     from meansend.recording import clear_layer
     from meansend.recording.world import write_world_recording
@@ -26,7 +26,7 @@ def main(args: argparse.Namespace) -> None:
     results = simulate_trials(job, cfg.trials(args.action), workers=args.workers)
     table = trials_table(results)
     params = stamp_params(cfg, "simulate", args.action)
-    write_table(args.out, table, params=params, metadata={"meansend.action": args.action})
+    write_table(args.out, table, params=params, metadata={ACTION_KEY: args.action})
     metrics = report(table)
     write_json(args.report, metrics)
     clear_layer(args.rerun)

@@ -15,7 +15,7 @@ log = logging.getLogger("train")
 def main(args: argparse.Namespace) -> None:
     # Imported here, not at the top: the pool's spawned workers re-import this script,
     # and should not each pay for rerun and the rest (see meansend.parallel).
-    from meansend.artifacts import params_hash, write_json, write_table, write_text
+    from meansend.artifacts import ACTION_KEY, params_hash, write_json, write_table, write_text
     from meansend.config import load_params, section_hash_input, stamp_params
     from meansend.learning.balance import read_split, split_rows
     from meansend.learning.curves import (
@@ -25,6 +25,7 @@ def main(args: argparse.Namespace) -> None:
         learning_curves,
         plan_fits,
     )
+    from meansend.learning.estimators import check_estimator
     from meansend.learning.models import (
         default_space,
         fit_final,
@@ -38,8 +39,11 @@ def main(args: argparse.Namespace) -> None:
     cfg = load_params(args.params)
     cfg.action(args.action)
     train = cfg.train
-    features = read_features(args.features, params=stamp_params(cfg, "featurize", args.action))
-    split = read_split(args.split, params=stamp_params(cfg, "balance", args.action))
+    check_estimator(train.estimator)  # before anything is read or fitted
+    features = read_features(args.features, params=stamp_params(cfg, "featurize", args.action),
+                             action=args.action)
+    split = read_split(args.split, params=stamp_params(cfg, "balance", args.action),
+                       action=args.action)
     parts = split_rows(split, features.rows_of, args.split)
     pool, test = parts.pool, parts.test  # never the unseen scenes: they test generalisation
 
@@ -57,7 +61,7 @@ def main(args: argparse.Namespace) -> None:
     write_text(args.curve, curve_csv(curve))
     params = stamp_params(cfg, "train", args.action)
     write_table(args.curve_predictions, curve_predictions_table(curve, data), params=params,
-                metadata={"meansend.action": args.action})
+                metadata={ACTION_KEY: args.action})
 
     models = {space: m.model for space, m in final.items()}
     scores = held_out_scores(final, features, test)
@@ -69,7 +73,7 @@ def main(args: argparse.Namespace) -> None:
     write_json(args.calibration, {"action": args.action, "method": train.calibration,
                                   "default_space": card["default_space"], "spaces": scores})
     write_table(args.predictions, predictions_table(features, test, models, train.spaces),
-                params=params, metadata={"meansend.action": args.action})
+                params=params, metadata={ACTION_KEY: args.action})
     logged = log_sample_predictions(args.rerun, args.action, features, models, split,
                                     spaces=train.spaces, samples=cfg.rerun.samples, n_train=len(pool),
                                     estimator=str(train.estimator["_target_"]))

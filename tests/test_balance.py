@@ -10,7 +10,7 @@ import pytest
 from fixtures.synthetic_features import synthetic_features
 from stage_scripts import load_stage, stamp
 
-from meansend.artifacts import read_json, read_table, write_table
+from meansend.artifacts import ACTION_KEY, read_json, read_table, write_table
 from meansend.errors import ArtifactError, ConfigError
 from meansend.learning.balance import (
     OBJECTS_SCHEMA,
@@ -183,9 +183,10 @@ def test_an_unknown_unseen_object_is_a_config_error_naming_it(tmp_path, tiny_par
 def test_balance_stage_writes_the_split_and_the_report(tmp_path, tiny_params):
     features = tmp_path / "features.parquet"
     write_table(features, synthetic_features("lift", 80),
-                params=stamp(tiny_params, "featurize", "lift"))
+                params=stamp(tiny_params, "featurize", "lift"), metadata={ACTION_KEY: "lift"})
     trials = tmp_path / "trials.parquet"
-    write_table(trials, objects_table(80), params=stamp(tiny_params, "simulate", "lift"))
+    write_table(trials, objects_table(80), params=stamp(tiny_params, "simulate", "lift"),
+                metadata={ACTION_KEY: "lift"})
     out, report = tmp_path / "split.parquet", tmp_path / "lift.json"
     stage = load_stage("balance")
     argv = ["--params", str(tiny_params), "--action", "lift", "--features", str(features),

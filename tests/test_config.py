@@ -115,6 +115,10 @@ def test_missing_and_broken_params_files(tmp_path):
     broken.write_text("seed: [unclosed\n")
     with pytest.raises(ConfigError, match="not valid YAML"):
         load_params(broken)
+    binary = tmp_path / "binary.yaml"
+    binary.write_bytes(b"\xff\xfe seed: 0\n")
+    with pytest.raises(ConfigError, match=r"binary\.yaml: not UTF-8 text \(byte 0\)$"):
+        load_params(binary)
 
 
 def _resolve(node, key: str):
@@ -246,6 +250,8 @@ def test_a_key_missing_from_conf_fails_composition(tmp_path):
     ("simulate.trials=0", "simulate.trials: "),
     ("actions.pour.trials=0", "actions.pour.trials: must be >= 1"),
     ("actions.unobstruct.partner=table", "actions.unobstruct.partner: must be one of"),
+    ("actions.lift.partner=rake", "actions.lift.partner: must not be 'rake' for program 'lift'"),
+    ("actions.rake-pull.partner=base", "actions.rake-pull.partner: must be 'rake'"),
 ])
 def test_range_errors_fail_composition(override, message):
     # the Hydra schema validates what it composed, so `dvc exp run -S` fails before it writes

@@ -10,7 +10,7 @@ import pytest
 from fixtures.synthetic_features import synthetic_features
 from stage_scripts import load_stage
 
-from meansend.artifacts import write_table
+from meansend.artifacts import ACTION_KEY, write_table
 from meansend.errors import ArtifactError
 from meansend.learning.balance import balance
 from meansend.learning.claims import CLAIMS, FAILS, HOLDS, NOT_EVALUATED, OPEN, combine, verdict
@@ -189,9 +189,11 @@ def test_curve_predictions_round_trip_and_keep_unseen_for_the_largest_size(tmp_p
 
 def test_evaluate_writes_metrics_claims_unseen_and_figures(tmp_path, tiny_params):
     table, _ = curve_table()
-    write_table(tmp_path / "train" / "lift" / "curve_predictions.parquet", table, params={})
+    write_table(tmp_path / "train" / "lift" / "curve_predictions.parquet", table, params={},
+                metadata={ACTION_KEY: "lift"})
     empty = table.slice(0, 0)  # no curve: too few balanced scenes
-    write_table(tmp_path / "train" / "take" / "curve_predictions.parquet", empty, params={})
+    write_table(tmp_path / "train" / "take" / "curve_predictions.parquet", empty, params={},
+                metadata={ACTION_KEY: "take"})
     out = {k: tmp_path / "out" / v for k, v in (
         ("metrics", "metrics.json"), ("unseen", "unseen.json"), ("claims", "claims.json"),
         ("plot", "curves.csv"), ("figure", "curves.png"), ("reliability", "reliability.png"),

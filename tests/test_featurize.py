@@ -13,7 +13,7 @@ import pytest
 from fixtures.synthetic_scenes import RELATIONS, synthetic_scene
 from stage_scripts import load_stage, stamp
 
-from meansend.artifacts import read_table, write_table
+from meansend.artifacts import ACTION_KEY, read_table, write_table
 from meansend.config.featurize import FeaturizeConfig
 from meansend.errors import ArtifactError
 from meansend.features import FEATURES_SCHEMA, relational_features
@@ -47,10 +47,11 @@ def write_inputs(directory: Path, clouds, params: Path | None = None) -> tuple[P
     xyz = np.concatenate(xyz)
     points = pa.table({"scene_id": pa.array(ids, pa.int64()), "role": pa.array(roles),
                        "x": xyz[:, 0], "y": xyz[:, 1], "z": xyz[:, 2]}, schema=POINTS_SCHEMA)
+    made = {"metadata": {ACTION_KEY: "pull"}} if params else {}
     write_table(directory / "trials.parquet", trials,
-                params=stamp(params, "simulate", "pull") if params else {})
+                params=stamp(params, "simulate", "pull") if params else {}, **made)
     write_table(directory / "points.parquet", points,
-                params=stamp(params, "segment", "pull") if params else {})
+                params=stamp(params, "segment", "pull") if params else {}, **made)
     return directory / "trials.parquet", directory / "points.parquet"
 
 
@@ -97,7 +98,8 @@ def test_a_scene_unknown_to_the_trials_is_a_one_line_error(tmp_path, tiny_params
     clouds = scenes(3)
     trials, points = write_inputs(tmp_path, clouds, tiny_params)
     short = pq.read_table(trials).slice(0, 2)
-    write_table(trials, short.cast(TRIALS), params=stamp(tiny_params, "simulate", "pull"))
+    write_table(trials, short.cast(TRIALS), params=stamp(tiny_params, "simulate", "pull"),
+                metadata={ACTION_KEY: "pull"})
     with pytest.raises(SystemExit) as exit_info:
         run(tiny_params, trials, points, tmp_path / "f.parquet", tmp_path / "rerun", 1)
     assert exit_info.value.code == 2

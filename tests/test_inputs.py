@@ -19,6 +19,7 @@ from fixtures.synthetic_features import synthetic_features
 from stage_scripts import load_stage, stamp
 
 from meansend.artifacts import (
+    ACTION_KEY,
     PARAMS_KEY,
     VERSION_KEY,
     atomic_dir,
@@ -71,10 +72,31 @@ def test_a_file_made_with_other_params_is_refused(tmp_path):
     _one_line(info, str(path), "made with other params")
 
 
-def test_a_stage_refuses_an_input_of_other_params(tmp_path, tiny_params, capsys):
-    # features made under other featurize params than params.yaml's: balance says so
+def test_a_file_made_for_another_action_is_refused(tmp_path):
+    path = tmp_path / "features.parquet"
+    write_table(path, pa.table({"scene_id": pa.array([0], pa.int64())}), params={},
+                metadata={ACTION_KEY: "pour"})
+    assert read_table(path, SCHEMA, action="pour").num_rows == 1
+    assert read_table(path, SCHEMA).num_rows == 1  # a reader that names no action
+    with pytest.raises(ArtifactError) as info:
+        read_table(path, SCHEMA, action="lift")
+    _one_line(info, str(path), "made for action 'pour', not 'lift'")
+    with pytest.raises(ArtifactError) as info:
+        list(iter_batches(path, SCHEMA, action="lift"))
+    _one_line(info, str(path), "another action's artifact")
+
+
+@pytest.mark.parametrize(("made_for", "params", "message"), [
+    # features made under other featurize params than params.yaml's
+    ("lift", {"featurize": "other"}, "made with other params"),
+    # pour's features given to lift's balance, all else right
+    ("pour", None, "made for action 'pour', not 'lift' (another action's artifact)"),
+])
+def test_a_stage_refuses_a_foreign_input(tmp_path, tiny_params, capsys, made_for, params, message):
     features = tmp_path / "features.parquet"
-    write_table(features, synthetic_features("lift", 40), params={"featurize": "other"})
+    write_table(features, synthetic_features("lift", 40),
+                params=params or stamp(tiny_params, "featurize", made_for),
+                metadata={ACTION_KEY: made_for})
     stage = load_stage("balance")
     with pytest.raises(SystemExit) as exit_info:
         stage.run_stage(stage.main, stage.parser(), [
@@ -83,7 +105,7 @@ def test_a_stage_refuses_an_input_of_other_params(tmp_path, tiny_params, capsys)
             "--out", str(tmp_path / "split.parquet"), "--report", str(tmp_path / "b.json")])
     assert exit_info.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and str(features) in err[0] and "made with other params" in err[0]
+    assert len(err) == 1 and err[0].startswith(f"error: {features}: ") and message in err[0], err
     assert not (tmp_path / "split.parquet").exists()
 
 
@@ -161,7 +183,7 @@ def test_duplicate_trials_are_an_error_in_featurize(tmp_path, tiny_params, capsy
     trials, points = write_inputs(tmp_path, scenes(3), tiny_params)
     table = pq.read_table(trials)
     doubled = pa.concat_tables([table, table.slice(1, 1)]).cast(TRIALS)
-    write_table(trials, doubled, params=stamp(tiny_params, "simulate", "pull"))
+    write_table(trials, doubled, params=stamp(tiny_params, "simulate", "pull"), metadata={ACTION_KEY: "pull"})
     stage = load_stage("featurize")
     with pytest.raises(SystemExit):
         stage.run_stage(stage.main, stage.parser(), [

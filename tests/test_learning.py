@@ -14,7 +14,7 @@ from fixtures.synthetic_features import synthetic_features
 from sklearn.metrics import brier_score_loss, roc_auc_score
 from stage_scripts import load_stage, stamp
 
-from meansend.artifacts import write_json, write_table
+from meansend.artifacts import ACTION_KEY, write_json, write_table
 from meansend.config.featurize import FeaturizeConfig
 from meansend.errors import ArtifactError
 from meansend.features import features_schema
@@ -101,7 +101,7 @@ def write_action(root: Path, action: str, n: int, params: Path) -> None:
     """Features and test predictions for one action under `root`."""
     table = synthetic_features(action, n)
     write_table(root / "featurize" / action / "features.parquet", table,
-                params=stamp(params, "featurize", action))
+                params=stamp(params, "featurize", action), metadata={ACTION_KEY: action})
     ids = table.column("scene_id").to_pylist()
     label = table.column("success").to_pylist()
     relation = table.column("relation").to_pylist()
@@ -112,7 +112,7 @@ def write_action(root: Path, action: str, n: int, params: Path) -> None:
         "space": pa.array([s for s in SPACES for _ in ids]),
         "probability": pa.array(probability * len(SPACES), pa.float64()),
         "label": pa.array(label * len(SPACES), pa.bool_())}, schema=PREDICTIONS_SCHEMA),
-        params=stamp(params, "train", action))
+        params=stamp(params, "train", action), metadata={ACTION_KEY: action})
 
 
 def test_correlate_writes_the_exact_formats(tmp_path, tiny_params):

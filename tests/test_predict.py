@@ -15,7 +15,7 @@ import pytest
 import yaml
 from stage_scripts import load_stage, stamp
 
-from meansend.artifacts import read_json, read_table, write_json, write_table
+from meansend.artifacts import ACTION_KEY, read_json, read_table, write_json, write_table
 from meansend.capture import capture_clouds, read_camera, read_colour, read_colours, read_depth
 from meansend.cli import main
 from meansend.clouds import CloudError, check_cloud, read_cloud, write_cloud
@@ -70,7 +70,7 @@ def pipeline(tmp_path_factory) -> Path:
         folder.mkdir(parents=True)
     write_table(d["simulate"] / "trials.parquet",
                 pa.Table.from_pylist([trial(i, rng) for i in range(32)], schema=TRIALS_SCHEMA),
-                params=stamp(tmp / "params.yaml", "simulate", ACTION))
+                params=stamp(tmp / "params.yaml", "simulate", ACTION), metadata={ACTION_KEY: ACTION})
     trials = ["--trials", str(d["simulate"] / "trials.parquet")]
     stage("render", tmp, *trials, "--out", str(d["render"] / "frames.parquet"),
           "--rerun", str(tmp / "rerun/render"))
@@ -368,3 +368,138 @@ def test_camera_frame_clouds_with_a_pose_give_the_robot_frame_prediction(pipelin
     line = one_line_error(pipeline, capsys, "--toy", str(pair / "toy-camera.npy"), "--other",
                           str(pair / "other-camera.npy"), "--action", ACTION)
     assert "workspace" in line and "--pose" in line  # without the pose: off the table
+
+
+# Fast checks of predict's inputs: a hand-made models folder and synthetic clouds, no pipeline.
+
+
+@pytest.fixture
+def small_models(tmp_path, tiny_params) -> list[str]:
+    """The predict flags of two synthetic clouds and a models folder of one action, `pull`,
+    whose card serves a `pca` forest fitted on random values (what a model is, not what
+    success is): the card, the model file or a cloud is then spoilt by each test."""
+    from fixtures.synthetic_scenes import synthetic_scene
+    from sklearn.ensemble import RandomForestClassifier
+
+    from meansend.learning.models import CARD_VERSION, features_schema_id, skops_bytes
+
+    rng = np.random.default_rng(3)
+    other, toy = synthetic_scene(rng, "beside", 200, 120)
+    np.save(tmp_path / "other.npy", other)
+    np.save(tmp_path / "toy.npy", toy)
+    featurize = yaml.safe_load(tiny_params.read_text())["featurize"]
+    folder = tmp_path / "models" / ACTION
+    folder.mkdir(parents=True)
+    write_json(folder / "card.json", {
+        "card_version": CARD_VERSION, "default_space": "pca",
+        "features": {"schema": features_schema_id(featurize), "featurize": featurize},
+        "spaces": {"pca": {"fitted": True, "order": ["pca[0:18]"], "file": "pca.skops"},
+                   "relation": {"fitted": True, "order": ["relation[0:4]"],
+                                "file": "relation.skops"}}})
+    x = rng.normal(size=(30, 18))
+    model = RandomForestClassifier(n_estimators=3, random_state=0).fit(x, x[:, 0] > 0)
+    (folder / "pca.skops").write_bytes(skops_bytes(model))
+    return ["--params", str(tiny_params), "--models", str(tmp_path / "models"),
+            "--other", str(tmp_path / "other.npy"), "--toy", str(tmp_path / "toy.npy"),
+            "--action", ACTION]
+
+
+def test_the_small_models_folder_predicts(small_models, tmp_path, capsys):
+    code, printed, err = run_cli(tmp_path, "predict", *small_models, "--json", capsys=capsys)
+    assert code == 0, err
+    assert json.loads(printed)[ACTION]["space"] == "pca"
+
+
+def test_a_card_that_is_not_utf8_is_a_one_line_error(small_models, tmp_path, capsys):
+    card = tmp_path / "models" / ACTION / "card.json"
+    card.write_bytes(b'{"card_version": 1, "default_space": "\xff\xfe"}')
+    line = one_line_error(tmp_path, capsys, *small_models)
+    assert str(card) in line and "UTF-8" in line, line
+
+
+@pytest.mark.parametrize(("default", "message"), [
+    ("nosuch", "default_space 'nosuch': unknown space for pull"),
+    ("relation", "default_space 'relation': the 'relation' space reads the ground-truth relation"),
+    (3, "default_space: expected a space name"),
+    (["pca"], "default_space: expected a space name"),
+])
+def test_a_cards_default_space_must_be_a_fitted_non_oracle_space(small_models, tmp_path, capsys,
+                                                                default, message):
+    card = tmp_path / "models" / ACTION / "card.json"
+    write_json(card, dict(read_json(card), default_space=default))
+    line = one_line_error(tmp_path, capsys, *small_models)
+    assert f"{card}: {message}" in line, line
+
+
+@pytest.mark.parametrize("kind", ["array", "regressor", "unfitted", "three classes", "no file"])
+def test_a_model_file_that_is_no_fitted_classifier_is_a_one_line_error(small_models, tmp_path,
+                                                                      capsys, kind):
+    import skops.io
+    from sklearn.ensemble import RandomForestClassifier
+    from sklearn.linear_model import LinearRegression
+
+    folder = tmp_path / "models" / ACTION
+    path = folder / "pca.skops"
+    x = np.random.default_rng(0).normal(size=(30, 18))
+    if kind == "no file":
+        card = read_json(folder / "card.json")
+        del card["spaces"]["pca"]["file"]
+        write_json(folder / "card.json", card)
+        line = one_line_error(tmp_path, capsys, *small_models)
+        assert f"{folder / 'card.json'}: spaces.pca.file: missing" in line, line
+        return
+    model = {"array": np.zeros(3), "regressor": LinearRegression().fit(x, x[:, 0]),
+             "unfitted": RandomForestClassifier(n_estimators=3),
+             "three classes": RandomForestClassifier(n_estimators=3, random_state=0).fit(
+                 x, np.digitize(x[:, 0], [-0.5, 0.5]))}[kind]
+    skops.io.dump(model, path)
+    line = one_line_error(tmp_path, capsys, *small_models)
+    expected = "expected the two outcomes" if kind == "three classes" else "not a fitted classifier"
+    assert f"{path}: " in line and expected in line, line
+
+
+@pytest.mark.parametrize("dtype", [np.complex128, np.bool_, "U4", "m8[s]", object])
+def test_a_cloud_of_non_real_numbers_is_a_one_line_error(small_models, tmp_path, capsys, dtype):
+    import warnings
+
+    toy = np.load(tmp_path / "toy.npy")
+    bad = tmp_path / "bad.npy"
+    np.save(bad, toy.astype(dtype) if dtype is not object else toy.astype(object))
+    args = [a if a != str(tmp_path / "toy.npy") else str(bad) for a in small_models]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # complex once passed with its imaginary part dropped
+        line = one_line_error(tmp_path, capsys, *args)
+    assert f"{bad}: " in line, line
+    if dtype is not object:  # object arrays need pickle, which the reader refuses
+        assert "expected (N, 3) real numbers" in line, line
+
+
+@pytest.mark.parametrize(("key", "value", "message"), [
+    ("fx", 0, "expected a positive focal length"),
+    ("fy", 0.0, "expected a positive focal length"),
+    ("fx", -145.0, "expected a positive focal length"),
+    ("fy", float("nan"), "expected a finite number"),
+    ("cx", float("inf"), "expected a finite number"),
+    ("cy", "middle", "expected a finite number"),
+    ("width", 0, "expected a positive whole number"),
+    ("height", 2.5, "expected a positive whole number"),
+    ("near", -0.1, "expected a distance >= 0"),
+    ("far", 0.2, "expected more than near"),
+])
+def test_bad_camera_intrinsics_are_one_line_errors_naming_the_key(small_models, tmp_path, capsys,
+                                                                 key, value, message):
+    from PIL import Image
+
+    intrinsics = {"width": 4, "height": 3, "fx": 145.0, "fy": 145.0, "cx": 2.0, "cy": 1.5,
+                  "near": 0.4, "far": 4.0, key: value}
+    camera = tmp_path / "camera.yaml"
+    camera.write_text(yaml.safe_dump({
+        "intrinsics": intrinsics,
+        "pose": {"position": [0.0, 0.0, 1.0], "rotation": [[0, -1, 0], [-1, 0, 0], [0, 0, -1]]},
+        "colours": {"other": list(palette.OTHER["yellow"]), "toy": list(palette.TOY["magenta"])}}))
+    np.save(tmp_path / "depth.npy", np.ones((3, 4), np.float32))
+    Image.fromarray(np.zeros((3, 4, 3), np.uint8)).save(tmp_path / "colour.png")
+    capture = ["--depth", str(tmp_path / "depth.npy"), "--colour", str(tmp_path / "colour.png"),
+               "--camera", str(camera)]
+    line = one_line_error(tmp_path, capsys, *small_models[:4], *capture, "--action", ACTION)
+    assert f"{camera}: intrinsics.{key}: {message}" in line, line

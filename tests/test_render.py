@@ -146,10 +146,14 @@ def test_any_parquet_reader_gets_the_images_as_typed_arrays(frames, tmp_path) ->
     fb, step = 145.0 * 0.075, 0.125  # f*b and the disparity step of the camera and noise model
     metres = np.where(disparity > 0, fb / (disparity.astype(np.float32) * step), np.nan)
     np.testing.assert_allclose(metres, window.depth, rtol=1e-6)
+    import json
+
     import pandas as pd
 
-    # the README's line, with this camera's f*b (0.125 px is the default disparity step)
-    f = pd.read_parquet(path).iloc[0]; d = np.asarray(f.depth, np.float32).reshape(f.height, f.width); metres = np.divide(10.875, d * 0.125, out=np.full(d.shape, np.nan, np.float32), where=d > 0)  # noqa: E501, E702
+    # the README's lines, which read f*b and the disparity step from the file
+    f = pd.read_parquet(path).iloc[0]  # the first window
+    k = json.loads(pq.read_schema(path).metadata[b"meansend.frames.depth"])  # fb, subpixel, unit
+    d = np.asarray(f.depth, np.float32).reshape(f.height, f.width); metres = np.divide(k["fb"], d * k["subpixel"], out=np.full(d.shape, np.nan, np.float32), where=d > 0)  # noqa: E501, E702
     np.testing.assert_array_equal(metres.view(np.uint32), window.depth.view(np.uint32))
     assert (f.u0, f.v0) == (window.window.u0, window.window.v0)
 

@@ -11,7 +11,7 @@ import pyarrow as pa
 import pytest
 from stage_scripts import load_stage, stamp
 
-from meansend.artifacts import read_table, write_table
+from meansend.artifacts import ACTION_KEY, read_table, write_table
 from meansend.config.compose import compose_params
 from meansend.segmentation import DROPPED_SCHEMA, OUT_OF_VIEW, POINTS_SCHEMA, TOO_FEW_POINTS
 from meansend.sensor.frames import FRAMES_SCHEMA
@@ -47,7 +47,7 @@ def workspace(tmp_path_factory) -> Path:
             trial(2, "crate", (0.9, 0.2, 0.0), "die", (0.3, 1.8, 0.0)),  # the die out of view
             trial(3, "bin", (0.8, 0.0, 0.0), "die", (0.8, 0.0, 0.011))]  # the die inside the bin
     write_table(tmp / "trials.parquet", pa.Table.from_pylist(rows, schema=TRIALS_SCHEMA),
-                params=stamp(tmp / "params.yaml", "simulate", "pull"))
+                params=stamp(tmp / "params.yaml", "simulate", "pull"), metadata={ACTION_KEY: "pull"})
     return tmp
 
 

@@ -181,6 +181,7 @@ def test_stage_reports_an_unknown_action_in_one_line(tmp_path, params) -> None:
 @pytest.mark.parametrize(("section", "data", "key"), [
     ("simulate", {"beside_max_radius": 2.5}, "simulate.beside_max_radius"),
     ("simulate", {"min_radius": 1.3}, "simulate.min_radius"),
+    ("simulate", {"workspace_radius": 2.5, "beside_max_radius": 2.4}, "simulate.workspace_radius"),
     ("pull", {"program": "pull", "drag_distance": -0.1}, "actions.pull.drag_distance"),
     ("rake-pull", {"program": "rake-pull", "head_side": "left"}, "actions.rake-pull.head_side"),
 ])
@@ -192,6 +193,16 @@ def test_bad_simulate_params_name_their_key(section, data, key) -> None:
     where = "simulate" if section == "simulate" else f"actions.{section}"
     with pytest.raises(ConfigError, match=f"^{key}: "):
         to_dataclass(schema, data, where)
+
+
+def test_the_table_covers_the_largest_workspace() -> None:
+    from meansend.config.simulate import TABLE_RADIUS
+    from meansend.world.simulator import TABLE_CENTRE, TABLE_HALF
+
+    assert TABLE_CENTRE[0] - TABLE_HALF[0] <= 0.0
+    assert TABLE_CENTRE[0] + TABLE_HALF[0] >= TABLE_RADIUS
+    assert TABLE_HALF[1] - abs(TABLE_CENTRE[1]) >= TABLE_RADIUS
+    assert TABLE_CENTRE[2] + TABLE_HALF[2] == 0.0
 
 
 def test_rates_benchmark_pairs_scenes_and_counts_the_flips() -> None:

@@ -12,7 +12,7 @@ import pytest
 from fixtures.synthetic_features import synthetic_features
 from stage_scripts import load_stage, stamp
 
-from meansend.artifacts import read_table, write_table
+from meansend.artifacts import ACTION_KEY, read_table, write_table
 from meansend.errors import ConfigError
 from meansend.learning.balance import SPLIT_SCHEMA, Balanced, balance
 from meansend.learning.curves import (
@@ -25,7 +25,7 @@ from meansend.learning.curves import (
     stratified_subset,
     training_sizes,
 )
-from meansend.learning.estimators import build_estimator
+from meansend.learning.estimators import build_estimator, check_estimator
 from meansend.learning.models import PREDICTIONS_SCHEMA
 from meansend.learning.spaces import SPACES, features_from_table
 
@@ -114,9 +114,36 @@ def test_a_bad_estimator_is_a_config_error_naming_the_key(config, message):
         build_estimator(config, 0)
 
 
+@pytest.mark.parametrize("setting, message", [
+    ({"n_estimators": -5}, r"^train\.estimator\.n_estimators: The 'n_estimators' parameter"),
+    ({"max_depth": "deep"}, r"^train\.estimator\.max_depth: .*Got 'deep' instead"),
+])
+def test_a_setting_refused_only_when_fitting_is_a_config_error_before_any_fit(setting, message):
+    config = {"_target_": "sklearn.ensemble.RandomForestClassifier", **setting}
+    build_estimator(config, 0)  # scikit-learn builds it
+    with pytest.raises(ConfigError, match=message):
+        check_estimator(config)
+    check_estimator(FOREST)
+    check_estimator({"_target_": "sklearn.neighbors.KNeighborsClassifier"})
+
+
+def test_params_refuses_an_estimator_setting_in_one_line(tmp_path, capsys, monkeypatch):
+    from meansend.cli import main
+
+    monkeypatch.chdir(ROOT)
+    with pytest.raises(SystemExit) as done:
+        main(["params", "--out", str(tmp_path / "p.yaml"), "train.estimator.n_estimators=-5"])
+    assert done.value.code == 2
+    assert capsys.readouterr().err.strip().splitlines() == [
+        "error: train.estimator.n_estimators: The 'n_estimators' parameter of "
+        "RandomForestClassifier must be an int in the range [1, inf). Got -5 instead."]
+    assert not (tmp_path / "p.yaml").exists()
+
+
 def run_train(tmp_path: Path, params: Path, split: Balanced, features_path: Path):
     split_path = tmp_path / "split.parquet"
-    write_table(split_path, split.table(), params=stamp(params, "balance", "lift"))
+    write_table(split_path, split.table(), params=stamp(params, "balance", "lift"),
+                metadata={ACTION_KEY: "lift"})
     out = {"curve": tmp_path / "curve.csv",
            "curve-predictions": tmp_path / "curve_predictions.parquet",
            "models": tmp_path / "models",
@@ -133,7 +160,8 @@ def run_train(tmp_path: Path, params: Path, split: Balanced, features_path: Path
 def test_train_stage_writes_curves_models_predictions_and_recordings(tmp_path, tiny_params):
     table = synthetic_features("lift", 60)
     features_path = tmp_path / "features.parquet"
-    write_table(features_path, table, params=stamp(tiny_params, "featurize", "lift"))
+    write_table(features_path, table, params=stamp(tiny_params, "featurize", "lift"),
+                metadata={ACTION_KEY: "lift"})
     features = features_from_table(table)
     split = balance(features.scene_id, features.success, features.cog_distance, action="lift",
                     seed=0, test_fraction=0.25, unseen=features.scene_id % 4 == 0)
@@ -180,7 +208,8 @@ def test_train_stage_writes_curves_models_predictions_and_recordings(tmp_path, t
 def test_train_stage_handles_an_empty_split(tmp_path, tiny_params):
     table = synthetic_features("lift", 20)
     features_path = tmp_path / "features.parquet"
-    write_table(features_path, table, params=stamp(tiny_params, "featurize", "lift"))
+    write_table(features_path, table, params=stamp(tiny_params, "featurize", "lift"),
+                metadata={ACTION_KEY: "lift"})
     empty = Balanced(np.zeros(0, np.int64), np.zeros(0, str), {})
     out = run_train(tmp_path, tiny_params, empty, features_path)
     assert out["curve"].read_text().splitlines() == [",".join(CURVE_COLUMNS)]

@@ -46,6 +46,8 @@ def load_params(path: str | Path = "params.yaml") -> Config:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""
         raise ConfigError(f"{path}: not valid YAML{where}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not UTF-8 text (byte {exc.start})") from None
     if not isinstance(raw, Mapping):
         raise ConfigError(f"{path}: expected a mapping of params sections")
     return to_dataclass(Config, raw, "", complete=True)

@@ -71,6 +71,12 @@ class ActionConfig:
     def __post_init__(self) -> None:
         require(self.partner in PARTNERS, "partner",
                 f"must be one of {', '.join(PARTNERS)}, got {self.partner!r}")
+        # a rake is placed to be held, and only the rake programs hold one
+        rake = isinstance(self, RakeConfig)
+        require(rake or self.partner != "rake", "partner",
+                f"must not be 'rake' for program {self.program!r}: only the rake programs hold one")
+        require(not rake or self.partner == "rake", "partner",
+                f"must be 'rake' for program {self.program!r}, got {self.partner!r}")
         require(self.wait_steps >= 0, "wait_steps", f"must be >= 0, got {self.wait_steps}")
         require(self.trials is None or self.trials >= 1, "trials",
                 f"must be >= 1 (or null: simulate.trials), got {self.trials}")

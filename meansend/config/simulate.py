@@ -6,6 +6,9 @@ from dataclasses import dataclass
 
 from meansend.config.checks import positive, require
 
+# metres: the table (meansend/world/simulator.py) covers the half disc x >= 0 of this radius
+TABLE_RADIUS = 1.8
+
 
 @dataclass
 class SimulateConfig:
@@ -14,7 +17,8 @@ class SimulateConfig:
     min_radius / max_radius / max_bearing_deg: where the `other` object is placed (distance
     from the robot base and bearing from its x axis); toys placed `beside` may lie anywhere
     on the table out to `beside_max_radius` (<= `workspace_radius`, the half disc of the
-    workspace; beyond the arm's reach of about 1.2 m they make unreachable failures).
+    workspace, which the table covers up to `TABLE_RADIUS`; beyond the arm's reach of about
+    1.2 m they make unreachable failures).
     settle_speed: a scene has settled when every object moves slower than this (m/s).
     arm_speed / descend_speed: tcp speeds (m/s) of moves over the scene and of descents
     and retreats; strokes in contact with objects run at the programs' own speeds.
@@ -51,6 +55,8 @@ class SimulateConfig:
                 "must satisfy 0 < min_radius < max_radius <= workspace_radius")
         require(self.min_radius < self.beside_max_radius <= self.workspace_radius,
                 "beside_max_radius", "must lie in (min_radius, workspace_radius]")
+        require(self.workspace_radius <= TABLE_RADIUS, "workspace_radius",
+                f"must be <= {TABLE_RADIUS} m, the half disc that the table covers")
         require(0 < self.max_bearing_deg <= 90, "max_bearing_deg", "must be in (0, 90]")
         positive(self.drop_height, "drop_height")
         positive(self.arm_speed, "arm_speed")

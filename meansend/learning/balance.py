@@ -47,10 +47,11 @@ OBJECTS_SCHEMA = pa.schema([
 
 
 
-def read_split(path: str | Path, params: Mapping[str, Any] | None = None) -> pa.Table:
+def read_split(path: str | Path, params: Mapping[str, Any] | None = None,
+               action: str | None = None) -> pa.Table:
     """Read balance's `split.parquet`: each scene once, each labelled with one of PARTS; else
     an ArtifactError naming the file (an unknown label would silently count as training)."""
-    table = read_table(path, SPLIT_SCHEMA, params=params)
+    table = read_table(path, SPLIT_SCHEMA, params=params, action=action)
     unique_ids(path, table.column("scene_id").to_pylist())
     for scene_id, label in zip(table.column("scene_id").to_pylist(),
                                table.column("split").to_pylist(), strict=True):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from typing import Any
 
@@ -36,3 +37,21 @@ def build_estimator(config: Mapping[str, Any], random_state: int) -> ClassifierM
     seeds = {name: random_state for name in estimator.get_params(deep=True)
              if name == "random_state" or name.endswith("__random_state")}
     return estimator.set_params(**seeds)
+
+
+def check_estimator(config: Mapping[str, Any]) -> None:
+    """Build the classifier of `config` and fit it on 20 synthetic scenes of two outcomes, so
+    that a setting scikit-learn refuses only when fitting (`n_estimators: -5`) fails here,
+    once, as one line naming its key, before any real fit."""
+    import numpy as np
+
+    estimator = build_estimator(config, 0)
+    x = np.random.default_rng(0).normal(size=(20, 2)) + np.repeat([[0.0], [2.0]], 10, axis=0)
+    y = np.repeat([0, 1], 10)
+    try:
+        estimator.fit(x, y)
+    except (ValueError, TypeError) as exc:
+        reason = " ".join(str(exc).split())
+        named = re.match(r"The '(\w+)' parameter", reason)
+        key = f"{KEY}.{named.group(1)}" if named else KEY
+        raise ConfigError(f"{key}: {reason}") from None

@@ -99,14 +99,15 @@ class ActionSummary:
     n_unseen: int = 0
 
 
-def read_curve_predictions(path: str | Path, spaces: list[str]) -> dict[str, PartArrays]:
+def read_curve_predictions(path: str | Path, spaces: list[str],
+                           action: str | None = None) -> dict[str, PartArrays]:
     """part ("test", "unseen") -> PartArrays of `spaces`, from train's curve_predictions.parquet.
 
     An empty file (no curve: too few balanced scenes) gives {}; a part absent from the file is
     left out. A space without fits, or fits that do not cover every (size, repeat, scene) of
     their part once, is an ArtifactError naming the file.
     """
-    table = read_table(path, CURVE_PREDICTIONS_SCHEMA)
+    table = read_table(path, CURVE_PREDICTIONS_SCHEMA, action=action)
     if table.num_rows == 0:
         return {}
     columns = {c: table.column(c).to_numpy(zero_copy_only=False) for c in table.column_names

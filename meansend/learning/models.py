@@ -242,12 +242,16 @@ def read_card(directory: str | Path) -> dict[str, Any]:
     if card["card_version"] != CARD_VERSION:
         raise ArtifactError(f"{path}: card version {card['card_version']!r}, this meansend "
                             f"reads {CARD_VERSION} (re-run train)")
+    spaces = card["spaces"]
+    if not isinstance(spaces, dict) or not all(isinstance(e, dict) for e in spaces.values()):
+        raise ArtifactError(f"{path}: spaces: expected a mapping of each space to its entry")
     return card
 
 
 def load_model(path: str | Path) -> Any:
     """A model written by `save_models`, loaded by skops trusting scikit-learn, NumPy and
-    SciPy types only; anything else in the file, or no readable file, is an ArtifactError."""
+    SciPy types only; anything else in the file, no readable file, or one that holds no
+    fitted classifier of the outcomes False and True, is an ArtifactError."""
     path = Path(path)
     if not path.is_file():
         raise ArtifactError(f"{path}: no such model file (has `train` run for this action?)")
@@ -259,10 +263,20 @@ def load_model(path: str | Path) -> Any:
     if foreign:
         raise ArtifactError(f"{path}: refusing to load untrusted type {foreign[0]!r}")
     try:
-        return skops.io.load(path, trusted=untrusted)
+        model = skops.io.load(path, trusted=untrusted)
     except Exception as exc:
         raise ArtifactError(f"{path}: cannot load the model ({type(exc).__name__}: {exc})") \
             from None
+    # Trusted types are not enough: an array or a regressor loads as well, and fails on use.
+    classes = getattr(model, "classes_", None)
+    if not callable(getattr(model, "predict_proba", None)) or classes is None:
+        raise ArtifactError(f"{path}: holds a {type(model).__name__}, not a fitted classifier "
+                            "(no predict_proba or classes_)")
+    classes = np.asarray(classes)
+    if classes.dtype != bool or classes.shape != (2,) or classes[0] == classes[1]:
+        raise ArtifactError(f"{path}: a classifier of the classes {classes.ravel()[:4].tolist()}, "
+                            "expected the two outcomes [False, True]")
+    return model
 
 
 def predictions_table(features: FeatureSet, rows: np.ndarray, models: Mapping[str, Any],

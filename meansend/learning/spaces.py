@@ -151,10 +151,11 @@ def features_from_table(table: pa.Table, source: str = "features") -> FeatureSet
         blocks=blocks)
 
 
-def read_features(path: str | Path, params: Mapping[str, Any] | None = None) -> FeatureSet:
+def read_features(path: str | Path, params: Mapping[str, Any] | None = None,
+                  action: str | None = None) -> FeatureSet:
     """Read `features.parquet` (featurize's output), checked against BASE_SCHEMA and HISTOGRAMS
-    (and the hash of the featurize `params` that made it, if given)."""
+    (and the hash of the featurize `params` that made it and its `action`, if given)."""
     columns = [*BASE_SCHEMA.names, *HISTOGRAMS]
-    table = read_table(path, BASE_SCHEMA, params=params)
+    table = read_table(path, BASE_SCHEMA, params=params, action=action)
     return features_from_table(table.select([c for c in columns if c in table.column_names]),
                                str(path))

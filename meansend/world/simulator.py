@@ -34,7 +34,8 @@ if TYPE_CHECKING:
 
 log = logging.getLogger(__name__)
 
-TABLE_HALF = (1.1, 1.95, 0.025)  # x from -0.3 to 1.9 m: the half disc of radius 1.8 m fits
+# x from -0.3 to 1.9 m, y within 1.95 m: the half disc of TABLE_RADIUS (config.simulate) fits
+TABLE_HALF = (1.1, 1.95, 0.025)
 TABLE_CENTRE = (0.8, 0.0, -0.025)
 FLOOR_Z = -0.75
 FLOOR_HALF = (4.0, 4.0, 0.05)
