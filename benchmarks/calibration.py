@@ -44,7 +44,9 @@ def main() -> None:
         features = read_features(args.features)
         split = read_table(args.split, SPLIT_SCHEMA)
         ids = split.column("scene_id").to_numpy()
-        is_test = split.column("split").to_numpy(zero_copy_only=False) == "test"
+        part = split.column("split").to_numpy(zero_copy_only=False)
+        # the pool is the training part only: unseen scenes never train (docs/CONTRACTS.md)
+        ids, is_test = ids[part != "unseen"], part[part != "unseen"] == "test"
     else:
         features = features_from_table(synthetic_features(args.action, args.scenes))
         b = balance(features.scene_id, features.success, features.cog_distance,

@@ -42,4 +42,7 @@ def reference_unit_seconds(repeats: int = REPEATS) -> float:
 
 
 if __name__ == "__main__":
+    import argparse
+
+    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()
     print(f"reference unit: {1e3 * reference_unit_seconds():.2f} ms (1,000 steps, best of {REPEATS})")

@@ -42,9 +42,11 @@ TOLERANCE = 0.05
 
 
 def committed(rev: str, action: str) -> dict:
-    text = subprocess.run(["git", "show", f"{rev}:reports/simulate/{action}.json"],
-                          capture_output=True, text=True, check=True).stdout
-    return json.loads(text)
+    done = subprocess.run(["git", "show", f"{rev}:reports/simulate/{action}.json"],
+                          capture_output=True, text=True)
+    if done.returncode:
+        raise SystemExit(f"--rev {rev}: {(done.stderr.strip().splitlines() or ['git show failed'])[0]}")
+    return json.loads(done.stdout)
 
 
 def paired(old, new) -> dict[str, dict[str, int]]:

@@ -21,7 +21,7 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from meansend.artifacts import write_table, write_text
+from meansend.artifacts import ACTION_KEY, write_table, write_text
 from meansend.config import load_params, stamp_params
 from meansend.config.compose import compose_params
 from meansend.learning.balance import OBJECTS_SCHEMA
@@ -67,11 +67,11 @@ def benchmark(root: Path, scenes: int, workers: int, overrides: list[str]) -> No
     for action in actions:
         features = root / "featurize" / action / "features.parquet"
         write_table(features, synthetic_features(action, scenes, cfg.seed),
-                    params=stamp_params(cfg, "featurize", action))
+                    params=stamp_params(cfg, "featurize", action), metadata={ACTION_KEY: action})
         trials = root / "simulate" / action / "trials.parquet"
         write_table(trials, synthetic_objects(action, cfg.actions[action].partner, scenes,
                                               cfg.seed),
-                    params=stamp_params(cfg, "simulate", action))
+                    params=stamp_params(cfg, "simulate", action), metadata={ACTION_KEY: action})
         run("balance", *common, "--action", action, "--features", str(features),
             "--trials", str(trials),
             "--out", str(root / "balance" / action / "split.parquet"),

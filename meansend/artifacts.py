@@ -70,10 +70,10 @@ def atomic_dir(path: str | Path) -> Iterator[Path]:
         tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent))
     except OSError as exc:
         raise _write_error(path, exc) from None
+    old = None
     try:
         os.chmod(tmp, 0o777 & ~_umask())
         yield tmp
-        old = None
         if path.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".old", dir=path.parent))
             os.replace(path, old / path.name)
@@ -82,6 +82,10 @@ def atomic_dir(path: str | Path) -> Iterator[Path]:
             shutil.rmtree(old, ignore_errors=True)
     except OSError as exc:
         shutil.rmtree(tmp, ignore_errors=True)
+        if old is not None:  # the earlier folder back where it was, and no .old folder left
+            if (old / path.name).exists() and not path.exists():
+                os.replace(old / path.name, path)
+            shutil.rmtree(old, ignore_errors=True)
         raise _write_error(path, exc) from None
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)

@@ -21,6 +21,7 @@ import itertools
 import multiprocessing
 import multiprocessing.forkserver
 import os
+import signal
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
@@ -123,12 +124,19 @@ def imap_chunks(fn: Callable[[list[T]], list[R]], items: Iterable[T], *, workers
                 yield result
             return
         context = multiprocessing.get_context(_start_method)
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                                 initializer=_leave_interrupts_to_the_parent) as pool:
             for result, size in sliding_window(lambda chunk: pool.submit(fn, chunk),
                                                Future.result, chunks, workers * in_flight,
                                                cancel=Future.cancel):
                 bar.update(size)
                 yield result
+
+
+def _leave_interrupts_to_the_parent() -> None:
+    """A pool worker ignores Ctrl-C (sent to the whole process group): the stage stops the
+    pool, and the workers end after their chunk, with no traceback of their own."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def sliding_window(submit: Callable[[list[T]], H], get: Callable[[H], list[R]],

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import logging
 import os
+import signal
 import sys
 from collections.abc import Callable, Sequence
 
@@ -45,6 +46,9 @@ def run_stage(main: Callable[[argparse.Namespace], None], parser: argparse.Argum
     """
     logging.basicConfig(level=logging.INFO, format="%(name)s: %(message)s", stream=sys.stderr)
     args = parser.parse_args(argv)
+    # SIGTERM unwinds as Ctrl-C does: the pool's workers are stopped and no temporary file
+    # is left beside an output (the previous outputs stay, as on any failure)
+    previous = signal.signal(signal.SIGTERM, _interrupted)
     try:
         if getattr(args, "workers", 0) is None:
             args.workers = default_workers()
@@ -57,3 +61,12 @@ def run_stage(main: Callable[[argparse.Namespace], None], parser: argparse.Argum
     except MeansendError as exc:
         print(f"error: {exc}", file=sys.stderr)
         raise SystemExit(2) from None
+    except KeyboardInterrupt:
+        print("error: interrupted (the previous outputs are kept)", file=sys.stderr)
+        raise SystemExit(130) from None
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _interrupted(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt

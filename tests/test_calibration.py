@@ -10,7 +10,9 @@ from sklearn.ensemble import RandomForestClassifier
 
 from meansend.config.learning import TrainConfig
 from meansend.errors import ArtifactError, ConfigError
+from meansend.learning.calibration import calibrate
 from meansend.learning.curves import FitResult
+from meansend.learning.estimators import build_estimator
 from meansend.learning.metrics import brier, ece
 from meansend.learning.models import calibration_plan, default_space, fit_final, load_model
 from meansend.learning.spaces import features_from_table
@@ -44,6 +46,22 @@ def test_calibration_plans_fall_back_when_the_pool_is_small():
         TrainConfig(calibration="platt")
     with pytest.raises(ConfigError, match="calibration_folds"):
         TrainConfig(calibration_folds=1)
+
+
+@pytest.mark.parametrize("method", ["sigmoid", "isotonic"])
+def test_a_held_out_part_smaller_than_five_of_an_outcome_calibrates(method):
+    # calibration_folds 0 on a small pool: 8 held-out scenes, 4 of each outcome; the map is
+    # fitted once on all 8 (scikit-learn's default 5 folds refused a class of 4)
+    rng = np.random.default_rng(0)
+    x, label = rng.normal(size=(40, 3)), rng.random(40) > 0.5
+    forest = build_estimator(FOREST, 0).fit(x, label)
+    held = rng.normal(size=(8, 3))
+    calibrated = calibrate(forest, held, np.array([True, False] * 4), method)
+    assert len(calibrated.calibrated_classifiers_) == 1
+    p = calibrated.predict_proba(held)[:, 1]
+    assert np.all((p >= 0) & (p <= 1))
+    np.testing.assert_array_equal(p, calibrate(forest, held, np.array([True, False] * 4),
+                                               method).predict_proba(held)[:, 1])
 
 
 @pytest.mark.parametrize("calibration, folds", [("sigmoid", 5), ("isotonic", 0), ("none", 5)])

@@ -223,3 +223,36 @@ def test_a_folder_is_replaced_whole_or_not_at_all(tmp_path):
         raise RuntimeError("the stage failed")
     assert (folder / "pca.joblib").read_text() == "new"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["models"]
+
+
+@pytest.mark.parametrize("refused", [1, 2])  # moving the old folder aside, moving the new in
+def test_a_refused_folder_rename_keeps_the_old_folder_and_leaves_nothing(tmp_path, monkeypatch,
+                                                                       refused):
+    import os
+
+    folder = tmp_path / "models"
+    with atomic_dir(folder) as tmp:
+        (tmp / "pca.skops").write_text("old")
+    calls, replace = [], os.replace
+
+    def flaky(src, dst):
+        calls.append(src)
+        if len(calls) == refused:
+            raise PermissionError(13, "Permission denied")
+        return replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", flaky)
+    with pytest.raises(ArtifactError) as info, atomic_dir(folder) as tmp:
+        (tmp / "pca.skops").write_text("new")
+    _one_line(info, str(folder), "cannot write (Permission denied)")
+    assert (folder / "pca.skops").read_text() == "old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["models"]
+
+
+def test_a_rerun_layer_that_cannot_be_written_is_one_line(tmp_path):
+    from meansend.recording import clear_layer
+
+    (tmp_path / "rerun").write_text("a file where the layer's folder goes")
+    with pytest.raises(ArtifactError) as info:
+        clear_layer(tmp_path / "rerun" / "lift")
+    _one_line(info, str(tmp_path / "rerun" / "lift"), "cannot write the Rerun layer")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -166,6 +167,20 @@ def test_stage_writes_trials_metrics_and_a_verified_recording(tmp_path, params) 
         assert any(p == f"/world/robot/{link}" and "Transform3D:quaternion" in c for p, c in logged)
     assert not any(p.startswith("/world/robot/") and "Boxes3D" in c and "finger" not in p
                    and "gripper" not in p for p, c in logged)
+
+
+def test_a_stage_with_workers_leaves_no_temporary_folder(tmp_path, tiny_params) -> None:
+    # each worker's shared Simulator writes its URDFs to a folder of its own, removed when the
+    # worker ends (a pool's workers run no atexit hooks)
+    temp = tmp_path / "temp"
+    temp.mkdir()
+    done = subprocess.run([sys.executable, "stages/simulate.py", "--params", str(tiny_params),
+                           "--action", "push", "--out", str(tmp_path / "t.parquet"),
+                           "--report", str(tmp_path / "r.json"), "--rerun", str(tmp_path / "rerun"),
+                           "--workers", "2"],
+                          cwd=ROOT, capture_output=True, text=True, env={**os.environ, "TMPDIR": str(temp)})
+    assert done.returncode == 0, done.stderr
+    assert list(temp.iterdir()) == []
 
 
 def test_stage_reports_an_unknown_action_in_one_line(tmp_path, params) -> None:

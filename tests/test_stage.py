@@ -8,6 +8,8 @@ import sys
 import textwrap
 from pathlib import Path
 
+import pytest
+
 from meansend.stage import run_stage, stage_parser
 
 # A stage script: it writes its output, logs one line, and stands for a library that registers
@@ -126,3 +128,61 @@ def test_a_stage_forks_its_workers_from_a_server_that_imported_their_modules(tmp
     assert two["pid"] not in {r[2] for r in two["rows"]}
     assert two["pid"] not in {r[3] for r in two["rows"]}
     assert all(r[1] for r in two["rows"])
+
+
+# A stage that writes its output through `atomic_path` while its pool works slowly; each
+# worker notes its pid when its first chunk starts.
+SLOW_SCRIPT = textwrap.dedent("""
+    import os, sys, time
+    from pathlib import Path
+    from meansend.artifacts import atomic_path
+    from meansend.parallel import map_chunks
+    from meansend.stage import run_stage, stage_parser
+
+    def slow(chunk):
+        Path(f"worker-{os.getpid()}").touch()
+        time.sleep(0.2)
+        return chunk
+
+    def main(args):
+        with atomic_path("out.txt") as tmp:
+            tmp.write_text("partial")
+            map_chunks(slow, range(400), workers=args.workers, desc="t", chunk_size=1)
+            tmp.write_text("done")
+
+    if __name__ == "__main__":
+        run_stage(main, stage_parser("slow", action=False), worker_modules=("time",))
+""")
+
+
+@pytest.mark.parametrize("how", ["SIGTERM", "SIGINT to the process group"])
+def test_an_interrupted_stage_says_so_in_one_line_and_leaves_nothing_behind(tmp_path, how):
+    import os
+    import signal
+    import time
+
+    (tmp_path / "slow_stage.py").write_text(SLOW_SCRIPT)
+    (tmp_path / "out.txt").write_text("previous")
+    stage = subprocess.Popen([sys.executable, "slow_stage.py", "--workers", "2"], cwd=tmp_path,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             start_new_session=True)
+    deadline = time.monotonic() + 60
+    while len(list(tmp_path.glob("worker-*"))) < 2 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    workers = [int(p.name.split("-")[1]) for p in tmp_path.glob("worker-*")]
+    assert len(workers) == 2, stage.communicate(timeout=60)
+    if how == "SIGTERM":
+        stage.send_signal(signal.SIGTERM)
+    else:
+        os.killpg(stage.pid, signal.SIGINT)
+    _, err = stage.communicate(timeout=60)
+    assert stage.returncode == 130, err
+    assert err.strip().splitlines()[-1] == "error: interrupted (the previous outputs are kept)", err
+    assert "Traceback" not in err, err
+    assert (tmp_path / "out.txt").read_text() == "previous"
+    assert sorted(p.name for p in tmp_path.iterdir() if not p.name.startswith("worker-")) == [
+        "out.txt", "slow_stage.py"]
+    time.sleep(1.0)  # the pool's workers end after their chunk
+    for pid in workers:
+        with pytest.raises(ProcessLookupError):
+            os.kill(pid, 0)

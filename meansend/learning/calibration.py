@@ -10,7 +10,6 @@ part held out of the pool (the forest kept is fitted on the rest).
 
 from __future__ import annotations
 
-import warnings
 from typing import Any
 
 import numpy as np
@@ -24,11 +23,11 @@ from meansend.learning.metrics import brier, ece
 def calibrate(model: Any, x: np.ndarray, label: np.ndarray, method: str) -> Any:
     """`model` (fitted, left unchanged) with its P(success) mapped by `method` ('sigmoid' or
     'isotonic'), the map fitted on x (n, D) float64 and label (n,) bool."""
-    with warnings.catch_warnings():
-        # scikit-learn still splits the scenes into folds, which a frozen model ignores (each
-        # fold's "fit" does nothing): a class smaller than the fold count is no problem here
-        warnings.filterwarnings("ignore", "The least populated class", UserWarning)
-        return CalibratedClassifierCV(FrozenEstimator(model), method=method).fit(x, label)
+    # one "split" whose test part is every scene: the map is fitted once, on all of them (the
+    # default, 5 folds, fitted a map per fold, and failed on a class of fewer than 5 scenes)
+    every = np.arange(len(label))
+    return CalibratedClassifierCV(FrozenEstimator(model), method=method,
+                                  cv=[(every, every)]).fit(x, label)
 
 
 def fit_calibrated(estimator: Any, x: np.ndarray, label: np.ndarray, method: str,

@@ -15,6 +15,7 @@ from pathlib import Path
 import rerun as rr
 
 from meansend.artifacts import atomic_path
+from meansend.errors import ArtifactError
 
 APPLICATION_ID = "meansend"
 # The role colours (RGB) of the point clouds, PCA boxes and segmentation labels, so they match.
@@ -35,9 +36,13 @@ def clear_layer(directory: str | Path) -> Path:
     """Create a stage's Rerun folder, removing the scene files of an earlier run, so that it
     holds exactly this run's samples (the folders are no DVC outputs: DVC leaves them as they are)."""
     directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    for old in directory.glob("scene-*.rrd"):  # what recording_path names
-        old.unlink()
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        for old in directory.glob("scene-*.rrd"):  # what recording_path names
+            old.unlink()
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise ArtifactError(f"{directory}: cannot write the Rerun layer ({reason})") from None
     return directory
 
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import atexit
 import contextlib
 import logging
+import multiprocessing.util
 import shutil
 import tempfile
 from collections.abc import Iterator
@@ -206,6 +207,7 @@ def shared_simulator(cfg: SimulateConfig, *, visual: bool = False) -> Iterator[S
     sim = _SHARED.pop(key, None)  # out of the cache while in use
     if sim is None:
         sim = Simulator(cfg, visual=visual).__enter__()
+        _close_at_exit()
     try:
         yield sim
     except BaseException:
@@ -215,8 +217,23 @@ def shared_simulator(cfg: SimulateConfig, *, visual: bool = False) -> Iterator[S
         sim.__exit__(None, None, None)
 
 
-@atexit.register
 def close_shared_simulators() -> None:
     """Close every Simulator that `shared_simulator` keeps (at exit, or after a Ray task)."""
     while _SHARED:
         _SHARED.popitem()[1].__exit__(None, None, None)
+
+
+atexit.register(close_shared_simulators)
+
+
+def _close_at_exit() -> None:
+    """A pool's worker process runs no atexit hooks when it ends, only the multiprocessing
+    finalizers registered in it (those of the process it was forked from are dropped), so
+    each worker registers one when it opens its first shared Simulator: else every worker
+    left its URDF folder in the temporary directory."""
+    if multiprocessing.parent_process() is not None and not _SHARED_FINALIZER:
+        _SHARED_FINALIZER.append(multiprocessing.util.Finalize(
+            None, close_shared_simulators, exitpriority=0))
+
+
+_SHARED_FINALIZER: list[multiprocessing.util.Finalize] = []
