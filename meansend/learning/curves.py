@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from meansend.learning.estimators import build_estimator, check_estimator
+from meansend.learning.estimators import build_estimator
 from meansend.learning.metrics import SCORES, score
 from meansend.learning.seeds import learning_rng
 from meansend.parallel import map_chunks, pool_size
@@ -174,7 +174,7 @@ def learning_curves(data: CurveData, fits: list[Fit], estimator: dict[str, Any],
     """One FitResult per fit, in the order of `fits`."""
     if not fits or len(data.test_label) == 0:
         return []
-    check_estimator(estimator)  # a bad estimator config fails here, once, with its key
+    build_estimator(estimator, 0)  # a bad estimator config fails here, once, with its key
     workers = pool_size(workers, len(fits), FITS_PER_WORKER)
     chunk = max(1, math.ceil(len(fits) / (4 * workers)))
     return map_chunks(functools.partial(_fit_chunk, data=data, estimator=estimator), fits,
