@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow.compute as pc
 
-from meansend.artifacts import read_metadata, read_table
+from meansend.artifacts import check_action, read_metadata, read_table
 from meansend.capture import write_capture
 from meansend.clouds import write_cloud
 from meansend.errors import ArtifactError
@@ -21,9 +21,10 @@ from meansend.sensor.frames import ROLES, camera_from_metadata, codec_from_metad
 CLOUD_FORMATS = ("ply", "pcd", "npy")
 
 
-def scene_points(path: str | Path, scene_id: int) -> dict[str, np.ndarray]:
-    """role -> (N, 3) float32 points of one scene of points.parquet."""
-    table = read_table(path, POINTS_SCHEMA)
+def scene_points(path: str | Path, scene_id: int, *, action: str | None = None
+                 ) -> dict[str, np.ndarray]:
+    """role -> (N, 3) float32 points of one scene of points.parquet (made for `action`, if given)."""
+    table = read_table(path, POINTS_SCHEMA, action=action)
     table = table.filter(pc.equal(table.column("scene_id"), scene_id))
     roles = np.asarray(table.column("role").to_pylist(), dtype=object)
     xyz = np.stack([table.column(c).to_numpy() for c in "xyz"], axis=1).astype(np.float32)
@@ -35,21 +36,24 @@ def scene_points(path: str | Path, scene_id: int) -> dict[str, np.ndarray]:
 
 
 def export_scene(scene_id: int, out: str | Path, *, trials: str | Path, frames: str | Path,
-                 points: str | Path) -> list[Path]:
-    """Write scene `scene_id`'s clouds (`<role>.<format>`) and RGB-D capture under `out`."""
+                 points: str | Path, action: str | None = None) -> list[Path]:
+    """Write scene `scene_id`'s clouds (`<role>.<format>`) and RGB-D capture under `out`; with
+    `action`, every file read must have been made for it."""
     from meansend.simulate import TRIALS_SCHEMA
 
     out = Path(out)
-    clouds = scene_points(points, scene_id)
+    clouds = scene_points(points, scene_id, action=action)
     written = []
     for role, cloud in clouds.items():
         for suffix in CLOUD_FORMATS:
             write_cloud(out / f"{role}.{suffix}", cloud)
             written.append(out / f"{role}.{suffix}")
-    trial = trial_inputs(read_table(trials, TRIALS_SCHEMA), str(trials)).get(scene_id)
+    trial = trial_inputs(read_table(trials, TRIALS_SCHEMA, action=action), str(trials)).get(scene_id)
     if trial is None:
         raise ArtifactError(f"{trials}: no scene {scene_id}")
     metadata = read_metadata(frames)
+    if action is not None:
+        check_action(frames, metadata, action)
     camera = camera_from_metadata(metadata, str(frames))
     codec = codec_from_metadata(metadata, str(frames))
     for frame in iter_frames(str(frames), camera.intrinsics, codec):

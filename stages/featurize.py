@@ -18,7 +18,7 @@ def main(args: argparse.Namespace) -> None:
     from meansend.config import load_params, stamp_params
     from meansend.features import pca_state
     from meansend.features.table import FEATURES_OPTIONS, TRIALS_COLUMNS, featurize
-    from meansend.recording import clear_layer, open_recording, recording_path
+    from meansend.recording import open_recording, recording_path, rerun_layer
     from meansend.recording.pca import log_pca_box
     from meansend.segmentation import POINTS_SCHEMA
 
@@ -37,16 +37,16 @@ def main(args: argparse.Namespace) -> None:
         metadata["meansend.dropped"] = json.dumps({str(k): v for k, v in dropped.items()})
     write_table(args.out, table, params=stamp_params(cfg, "featurize", args.action),
                 metadata=metadata, options=FEATURES_OPTIONS)
-    rerun_dir = clear_layer(args.rerun)
     samples = [s for s in scenes if s.scene_id < cfg.rerun.samples]
-    for scene in samples:
-        with open_recording(args.action, scene.scene_id,
-                            recording_path(rerun_dir, scene.scene_id)) as rec:
-            log_pca_box(rec, "other", pca_state(scene.other))
-            log_pca_box(rec, "toy", pca_state(scene.toy))
+    with rerun_layer(args.rerun) as layer:
+        for scene in samples:
+            with open_recording(args.action, scene.scene_id,
+                                recording_path(layer, scene.scene_id)) as rec:
+                log_pca_box(rec, "other", pca_state(scene.other))
+                log_pca_box(rec, "toy", pca_state(scene.toy))
     log.info("%s: read %d trials and %d points; wrote %d scenes' features to %s, "
              "%d recordings to %s", args.action, trials.num_rows, points.num_rows,
-             table.num_rows, args.out, len(samples), rerun_dir)
+             table.num_rows, args.out, len(samples), args.rerun)
 
 
 def parser() -> argparse.ArgumentParser:

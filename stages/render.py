@@ -18,7 +18,7 @@ def main(args: argparse.Namespace) -> None:
 
     from meansend.artifacts import ACTION_KEY, TableWriter, read_table, unique_ids
     from meansend.config import load_params, section_hash_input, stamp_params
-    from meansend.recording import clear_layer, open_recording, recording_path
+    from meansend.recording import open_recording, recording_path, rerun_layer
     from meansend.recording.camera import log_camera, log_images
     from meansend.render import RenderJob, render_frames
     from meansend.sensor import camera_from_config
@@ -41,13 +41,13 @@ def main(args: argparse.Namespace) -> None:
     camera = camera_from_config(cfg.render.camera)
     job = RenderJob(cfg.seed, args.action, cfg.simulate, cfg.render)
     params = section_hash_input(cfg, "seed", *(f"simulate.{k}" for k in SIMULATOR_KEYS), "render")
-    clear_layer(args.rerun)
     k = camera.intrinsics
     codec = DepthCodec.of(cfg.render)
     drawn, kept = [], []  # fractions of the image, per frame
     metadata = {**frames_metadata(camera, codec), ACTION_KEY: args.action}
-    with TableWriter(args.out, FRAMES_SCHEMA, params=params, metadata=metadata,
-                     rows_per_group=WINDOWS_PER_ROW_GROUP, options=FRAMES_OPTIONS) as out:
+    with rerun_layer(args.rerun) as layer, \
+            TableWriter(args.out, FRAMES_SCHEMA, params=params, metadata=metadata,
+                        rows_per_group=WINDOWS_PER_ROW_GROUP, options=FRAMES_OPTIONS) as out:
         for frames in render_frames(trials, job, workers=args.workers):
             out.write(frames_table(frames, codec))
             drawn.extend(sum(w.pixels for w in f.drawn) / (k.width * k.height) for f in frames)
@@ -55,7 +55,7 @@ def main(args: argparse.Namespace) -> None:
                         for f in frames)
             for frame in frames:
                 if frame.scene_id < cfg.rerun.samples:
-                    path = recording_path(args.rerun, frame.scene_id)
+                    path = recording_path(layer, frame.scene_id)
                     with open_recording(args.action, frame.scene_id, path) as rec:
                         log_camera(rec, camera)
                         image = frame.whole(k)

@@ -22,7 +22,7 @@ def main(args: argparse.Namespace) -> None:
         write_table,
     )
     from meansend.config import load_params, stamp_params
-    from meansend.recording import clear_layer, open_recording, recording_path
+    from meansend.recording import open_recording, recording_path, rerun_layer
     from meansend.recording.camera import log_colour_segmentation, log_points
     from meansend.segmentation import (
         POINTS_OPTIONS,
@@ -48,26 +48,26 @@ def main(args: argparse.Namespace) -> None:
     check_action(args.frames, metadata, args.action)
     job = SegmentJob(camera_from_metadata(metadata, args.frames), cfg.segment, known_colours(),
                      codec_from_metadata(metadata, args.frames))
-    clear_layer(args.rerun)
     scenes = []
-    for batch in segment_frames(args.frames, trials, job, workers=args.workers,
-                                desc=f"segment {args.action}"):
-        scenes.extend((item.scene_id, clouds) for item, clouds in batch)
-        for item, clouds in batch:
-            if item.scene_id < cfg.rerun.samples:  # dropped ones too: the images show why
-                with open_recording(args.action, item.scene_id,
-                                    recording_path(args.rerun, item.scene_id)) as rec:
-                    log_colour_segmentation(rec, scene_labels(job, item))
-                    for cloud in clouds:
-                        log_points(rec, cloud.role, cloud.points)
-    params = stamp_params(cfg, "segment", args.action)
-    metadata = {ACTION_KEY: args.action}
-    write_table(args.out, points_table(scenes), params=params, metadata=metadata,
-                options=POINTS_OPTIONS)
-    dropped = dropped_table(scenes)
-    write_table(args.dropped, dropped, params=params, metadata=metadata)
-    report = segment_report(scenes)
-    write_json(args.report, {"action": args.action, **report})
+    with rerun_layer(args.rerun) as layer:  # replaced last: after the outputs below
+        for batch in segment_frames(args.frames, trials, job, workers=args.workers,
+                                    desc=f"segment {args.action}"):
+            scenes.extend((item.scene_id, clouds) for item, clouds in batch)
+            for item, clouds in batch:
+                if item.scene_id < cfg.rerun.samples:  # dropped ones too: the images show why
+                    with open_recording(args.action, item.scene_id,
+                                        recording_path(layer, item.scene_id)) as rec:
+                        log_colour_segmentation(rec, scene_labels(job, item))
+                        for cloud in clouds:
+                            log_points(rec, cloud.role, cloud.points)
+        params = stamp_params(cfg, "segment", args.action)
+        metadata = {ACTION_KEY: args.action}
+        write_table(args.out, points_table(scenes), params=params, metadata=metadata,
+                    options=POINTS_OPTIONS)
+        dropped = dropped_table(scenes)
+        write_table(args.dropped, dropped, params=params, metadata=metadata)
+        report = segment_report(scenes)
+        write_json(args.report, {"action": args.action, **report})
     log.info("%s: read %d frames, kept %d scenes, dropped %d objects %s; IoU median %.3f, "
              "5th percentile %.3f", args.action, len(scenes), report["kept_scenes"],
              dropped.num_rows, report["dropped"], report["iou"]["all"]["median"],

@@ -16,7 +16,7 @@ def main(args: argparse.Namespace) -> None:
     # and should not each pay for rerun and the rest (see meansend.parallel).
     from meansend.artifacts import ACTION_KEY, write_json, write_table
     from meansend.config import load_params, stamp_params
-    from meansend.recording import clear_layer
+    from meansend.recording import rerun_layer
     from meansend.recording.world import write_world_recording
     from meansend.simulate import SimulateJob, report, simulate_trials, trials_table
 
@@ -29,10 +29,10 @@ def main(args: argparse.Namespace) -> None:
     write_table(args.out, table, params=params, metadata={ACTION_KEY: args.action})
     metrics = report(table)
     write_json(args.report, metrics)
-    clear_layer(args.rerun)
-    for result in results:
-        if result.trace is not None:
-            write_world_recording(args.rerun, result.row, result.trace)
+    with rerun_layer(args.rerun) as layer:
+        for result in results:
+            if result.trace is not None:
+                write_world_recording(layer, result.row, result.trace)
     failures = Counter(r.row["failure"] for r in results)
     log.info("%s: simulated %d trials, success rate %.2f, wrote %s, %s and %d sample "
              "recordings; failures %s", args.action, len(table), metrics["success_rate"],

@@ -250,9 +250,28 @@ def test_a_refused_folder_rename_keeps_the_old_folder_and_leaves_nothing(tmp_pat
 
 
 def test_a_rerun_layer_that_cannot_be_written_is_one_line(tmp_path):
-    from meansend.recording import clear_layer
+    from meansend.recording import rerun_layer
 
     (tmp_path / "rerun").write_text("a file where the layer's folder goes")
-    with pytest.raises(ArtifactError) as info:
-        clear_layer(tmp_path / "rerun" / "lift")
-    _one_line(info, str(tmp_path / "rerun" / "lift"), "cannot write the Rerun layer")
+    with pytest.raises(ArtifactError) as info, rerun_layer(tmp_path / "rerun" / "lift"):
+        pass
+    _one_line(info, str(tmp_path / "rerun" / "lift"), "cannot write")
+
+
+@pytest.mark.parametrize("stop", [KeyboardInterrupt, RuntimeError])
+def test_an_interrupted_rerun_layer_keeps_the_earlier_one(tmp_path, stop):
+    from meansend.recording import recording_path, rerun_layer
+
+    layer = tmp_path / "rerun" / "segment" / "lift"
+    layer.mkdir(parents=True)
+    for scene in (0, 5):
+        recording_path(layer, scene).write_text(f"earlier {scene}")
+    with pytest.raises(stop), rerun_layer(layer) as tmp:
+        recording_path(tmp, 0).write_text("half of this run")
+        raise stop
+    assert {p.name: p.read_text() for p in layer.iterdir()} == {
+        "scene-0.rrd": "earlier 0", "scene-5.rrd": "earlier 5"}
+    assert [p.name for p in layer.parent.iterdir()] == ["lift"]  # no temporary folder left
+    with rerun_layer(layer) as tmp:
+        recording_path(tmp, 0).write_text("this run")
+    assert {p.name: p.read_text() for p in layer.iterdir()} == {"scene-0.rrd": "this run"}

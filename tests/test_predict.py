@@ -21,6 +21,7 @@ from meansend.cli import main
 from meansend.clouds import CloudError, check_cloud, read_cloud, write_cloud
 from meansend.config import load_params
 from meansend.config.compose import compose_params
+from meansend.errors import ArtifactError
 from meansend.export import scene_points
 from meansend.learning.models import PREDICTIONS_SCHEMA
 from meansend.learning.spaces import ORACLE
@@ -134,6 +135,24 @@ def test_predict_reproduces_the_pipeline_probabilities_from_exported_clouds(pipe
                 assert result["space"] == space
                 worst = max(worst, abs(result["probability"] - expected))
     assert worst <= 1e-9
+
+
+@pytest.mark.parametrize("foreign", ["trials", "frames", "points"])
+def test_export_refuses_another_actions_file(pipeline, tmp_path, foreign):
+    import pyarrow.parquet as pq
+
+    from meansend.export import export_scene
+
+    files = {"trials": pipeline / "data/simulate" / ACTION / "trials.parquet",
+             "frames": pipeline / "data/render" / ACTION / "frames.parquet",
+             "points": pipeline / "data/segment" / ACTION / "points.parquet"}
+    table = pq.read_table(files[foreign])
+    files[foreign] = tmp_path / f"{foreign}.parquet"  # the same rows, stamped for lift
+    pq.write_table(table.replace_schema_metadata(
+        {**table.schema.metadata, ACTION_KEY.encode(): b"lift"}), files[foreign])
+    scene = int(table.column("scene_id")[0].as_py())
+    with pytest.raises(ArtifactError, match=f"made for action 'lift', not '{ACTION}'"):
+        export_scene(scene, tmp_path / "out", action=ACTION, **files)
 
 
 def test_the_default_space_is_the_cards_best_by_learning_auc(pipeline, capsys):

@@ -9,13 +9,12 @@ predicted probabilities. Layer-specific `log_*` functions live in this package's
 from __future__ import annotations
 
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import AbstractContextManager, contextmanager
 from pathlib import Path
 
 import rerun as rr
 
-from meansend.artifacts import atomic_path
-from meansend.errors import ArtifactError
+from meansend.artifacts import atomic_dir, atomic_path
 
 APPLICATION_ID = "meansend"
 # The role colours (RGB) of the point clouds, PCA boxes and segmentation labels, so they match.
@@ -32,18 +31,12 @@ def recording_path(directory: str | Path, scene_id: int) -> Path:
     return Path(directory) / f"scene-{int(scene_id)}.rrd"
 
 
-def clear_layer(directory: str | Path) -> Path:
-    """Create a stage's Rerun folder, removing the scene files of an earlier run, so that it
-    holds exactly this run's samples (the folders are no DVC outputs: DVC leaves them as they are)."""
-    directory = Path(directory)
-    try:
-        directory.mkdir(parents=True, exist_ok=True)
-        for old in directory.glob("scene-*.rrd"):  # what recording_path names
-            old.unlink()
-    except OSError as exc:
-        reason = exc.strerror or type(exc).__name__
-        raise ArtifactError(f"{directory}: cannot write the Rerun layer ({reason})") from None
-    return directory
+def rerun_layer(directory: str | Path) -> AbstractContextManager[Path]:
+    """A stage's Rerun folder, written whole: the block writes the scene files into a
+    temporary folder beside it, which replaces the folder when the block ends, so that it holds
+    exactly this run's samples. On an error or an interrupt the earlier run's layer is kept
+    (the folders are no DVC outputs: DVC would not bring a lost one back)."""
+    return atomic_dir(directory)
 
 
 @contextmanager

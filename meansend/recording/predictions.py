@@ -11,7 +11,7 @@ import rerun as rr
 
 from meansend.learning.curves import probability_of_success
 from meansend.learning.spaces import FeatureSet
-from meansend.recording import clear_layer, open_recording, recording_path
+from meansend.recording import open_recording, recording_path, rerun_layer
 
 
 def prediction_text(space: str, probability: float, split: str, n_train: int,
@@ -50,21 +50,21 @@ def log_sample_predictions(directory: str | Path, action: str, features: Feature
     Each holds every space's P(success) from its final model (or why there is none).
     Returns the number of recordings written; the folder exists even when it is zero.
     """
-    directory = clear_layer(directory)
     where = dict(zip(split.column("scene_id").to_pylist(), split.column("split").to_pylist(),
                      strict=True))
     known = set(features.scene_id.tolist())
     present = [i for i in range(samples) if i in known]
-    for scene_id in present:
-        row = features.rows_of(np.array([scene_id]), "features")
-        with open_recording(action, scene_id, recording_path(directory, scene_id)) as rec:
-            for space in spaces:
-                if space not in models:
-                    log_missing_prediction(rec, space, "too few balanced scenes of both "
-                                           "outcomes to fit a model")
-                    continue
-                probability = probability_of_success(models[space], features.matrix(space, row))
-                log_prediction(rec, space, float(probability[0]),
-                               split=where.get(scene_id, "none"), n_train=n_train,
-                               estimator=estimator)
+    with rerun_layer(directory) as layer:
+        for scene_id in present:
+            row = features.rows_of(np.array([scene_id]), "features")
+            with open_recording(action, scene_id, recording_path(layer, scene_id)) as rec:
+                for space in spaces:
+                    if space not in models:
+                        log_missing_prediction(rec, space, "too few balanced scenes of both "
+                                               "outcomes to fit a model")
+                        continue
+                    probability = probability_of_success(models[space], features.matrix(space, row))
+                    log_prediction(rec, space, float(probability[0]),
+                                   split=where.get(scene_id, "none"), n_train=n_train,
+                                   estimator=estimator)
     return len(present)
