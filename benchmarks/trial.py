@@ -6,17 +6,20 @@ Composes the default profile from `conf/` (with `simulate.trials` set and no Rer
 samples), then runs the real stage scripts (`stages/<stage>.py`, their `main`) of simulate,
 render, segment and featurize for each action in this process, one worker, in a temporary
 folder. A warm-up chain on two trials comes first, so that imports and numba's compilation
-are not counted. Each chain runs twice, on `--trials` trials per action and on twice as
-many: the difference is the cost of the extra trials, whole chunks of every stage, so that
-what a stage pays per chunk (a pybullet client, the robot loaded) counts in its share, as at
-the pipeline's scale; the first run less its trials' share is the stage's fixed cost
-(reading params and inputs, writing outputs). It prints, per stage, the core-seconds per
-trial (also in reference units: `benchmarks/reference.py`, timed just before and just
-after each action's chain, which is measured against their mean: the machine's speed
-changes within a run, by half from one minute to the next on a shared machine, so one
-timing for the whole run can land in a fast or a slow moment), the fixed
-core-seconds per stage run, and the bytes per trial that the stage stores under `data/`
-(in the larger run), and ends with the line
+are not counted. Each action's chain runs on `--trials` trials (the base run) and on twice
+as many (the full run): the difference is the cost of the extra trials, whole chunks of
+every stage, so that what a stage pays per chunk (a pybullet client, the robot loaded)
+counts in its share, as at the pipeline's scale; the base run less its trials' share is the
+stage's fixed cost (reading params and inputs, writing outputs). The two runs of an action
+go base, full, full, base, back to back, with the reference workload
+(`benchmarks/reference.py`) timed before, between and after them, and each run is measured
+against the mean of the two timings around it: the machine's speed changes within a run, by
+half from one minute to the next on a shared machine, and a drift that is linear over an
+action's four runs cancels in the difference (when the base runs of every action came
+first and the full runs after them, the fixed costs could come out negative). It prints,
+per stage, the core-seconds per trial (also in reference units), the fixed core-seconds per
+stage run, and the bytes per trial that the stage stores under `data/` (in the full run),
+and ends with the line
 `per trial: <X> core-s, <U> reference units, <Y> KB stored`.
 """
 
@@ -77,32 +80,42 @@ def stage_argv(stage: str, action: str, data: Path, params: Path) -> tuple[list[
         [features]
 
 
-def run_chain(modules: dict, actions: list[str], data: Path, params: Path,
-              seconds: dict[str, float], stored: dict[str, int],
-              scaled: dict[str, float] | None = None) -> list[float]:
-    """Run the four stages of each action; add their core-seconds to `seconds`, their files'
-    bytes to `stored` and, given `scaled`, their reference units to it: each action's chain
-    measured against the reference timed just before and just after it (their mean).
-    Returns those reference timings."""
-    units = []
-    for action in actions:
-        spent = dict.fromkeys(STAGES, 0.0)
-        if scaled is not None:
-            units.append(reference_unit_seconds())
-        for stage in STAGES:
-            argv, files = stage_argv(stage, action, data, params)
-            args = modules[stage].parser().parse_args(argv)
-            start = time.process_time()
-            modules[stage].main(args)
-            spent[stage] = time.process_time() - start
+def run_chain(modules: dict, action: str, data: Path, params: Path,
+              stored: dict[str, int] | None = None) -> dict[str, float]:
+    """Run the four stages of `action`; returns their core-seconds and, given `stored`, adds
+    their files' bytes to it."""
+    spent = dict.fromkeys(STAGES, 0.0)
+    for stage in STAGES:
+        argv, files = stage_argv(stage, action, data, params)
+        args = modules[stage].parser().parse_args(argv)
+        start = time.process_time()
+        modules[stage].main(args)
+        spent[stage] = time.process_time() - start
+        if stored is not None:
             stored[stage] += sum(f.stat().st_size for f in files)
-        if scaled is not None:
-            units.append(reference_unit_seconds())
+    return spent
+
+
+def measure_action(modules: dict, action: str, tmp: Path, base: Path, full: Path,
+                   stored: dict[str, int]) -> tuple[dict, dict, list[float]]:
+    """One action's chain on the base and the full run in the order base, full, full, base,
+    the reference timed before, between and after them: a drift of the machine's speed that
+    is linear over the four cancels in the difference of the full and the base runs.
+    Returns the core-seconds and reference units of each stage ({"base": ..., "full": ...},
+    the mean of the two runs of each) and the reference timings."""
+    units = [reference_unit_seconds()]
+    seconds = {run: dict.fromkeys(STAGES, 0.0) for run in ("base", "full")}
+    scaled = {run: dict.fromkeys(STAGES, 0.0) for run in ("base", "full")}
+    for i, run in enumerate(("base", "full", "full", "base")):
+        params = base if run == "base" else full
+        spent = run_chain(modules, action, tmp / f"{run}-{i}", params,
+                          stored if (run == "full" and i == 1) else None)
+        units.append(reference_unit_seconds())
+        unit = statistics.mean(units[-2:])
         for stage in STAGES:
-            seconds[stage] += spent[stage]
-            if scaled is not None:
-                scaled[stage] += spent[stage] / statistics.mean(units[-2:])
-    return units
+            seconds[run][stage] += spent[stage] / 2
+            scaled[run][stage] += spent[stage] / unit / 2
+    return seconds, scaled, units
 
 
 def compose(conf: Path, trials: int, out: Path) -> None:
@@ -134,14 +147,19 @@ def main() -> None:
         from meansend.config import load_params
 
         actions = args.actions.split(",") if args.actions else list(load_params(full).actions)
-        run_chain(modules, actions[:1], tmp / "warm", warm, dict.fromkeys(STAGES, 0.0),
-                  dict.fromkeys(STAGES, 0))
-        first, first_units, _ = (dict.fromkeys(STAGES, 0.0), dict.fromkeys(STAGES, 0.0),
-                                 dict.fromkeys(STAGES, 0))
-        units = run_chain(modules, actions, tmp / "base", base, first, _, first_units)
-        seconds, scaled, stored = (dict.fromkeys(STAGES, 0.0), dict.fromkeys(STAGES, 0.0),
-                                   dict.fromkeys(STAGES, 0))
-        units += run_chain(modules, actions, tmp / "full", full, seconds, stored, scaled)
+        run_chain(modules, actions[0], tmp / "warm", warm)
+        first, first_units = dict.fromkeys(STAGES, 0.0), dict.fromkeys(STAGES, 0.0)
+        seconds, scaled = dict.fromkeys(STAGES, 0.0), dict.fromkeys(STAGES, 0.0)
+        stored, units = dict.fromkeys(STAGES, 0), []
+        for action in actions:
+            spent, in_units, timings = measure_action(modules, action, tmp / action, base, full,
+                                                      stored)
+            units += timings
+            for stage in STAGES:
+                first[stage] += spent["base"][stage]
+                seconds[stage] += spent["full"][stage]
+                first_units[stage] += in_units["base"][stage]
+                scaled[stage] += in_units["full"][stage]
     n = 2 * args.trials * len(actions)
     extra = args.trials * len(actions)
     per_trial = {s: (seconds[s] - first[s]) / extra for s in STAGES}
