@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import time
 
-import pybullet
 import pybullet_data
-from pybullet_utils import bullet_client
+
+from meansend.world.bullet import BulletClient, pybullet, quiet_c_output  # without C banners
 
 STEPS = 1000
 REPEATS = 5
@@ -20,7 +20,8 @@ REPEATS = 5
 
 def reference_unit_seconds(repeats: int = REPEATS) -> float:
     """Process seconds of one reference unit (1,000 steps), best of `repeats`."""
-    client = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
+    with quiet_c_output():
+        client = BulletClient(connection_mode=pybullet.DIRECT)
     try:
         client.setAdditionalSearchPath(pybullet_data.getDataPath())
         client.setGravity(0.0, 0.0, -9.81)
