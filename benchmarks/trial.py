@@ -164,7 +164,8 @@ def main() -> None:
     extra = args.trials * len(actions)
     per_trial = {s: (seconds[s] - first[s]) / extra for s in STAGES}
     per_unit = {s: (scaled[s] - first_units[s]) / extra for s in STAGES}
-    print(f"{extra} trials ({args.trials} of each of {len(actions)} actions) against {n}, one "
+    which = actions[0] if len(actions) == 1 else f"each of {len(actions)} actions"
+    print(f"{extra} trials ({args.trials} of {which}) against {n}, one "
           f"core; reference unit {1e3 * statistics.median(units):.2f} ms (the median of "
           f"{len(units)}, timed around each action's chain: {1e3 * min(units):.2f} to "
           f"{1e3 * max(units):.2f})")
