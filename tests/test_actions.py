@@ -44,14 +44,24 @@ CASES = [
     ("push", layout("board", "small cube", (0.7, 0.1), (0.9, -0.6)), False),
     ("lift", layout("bowl", "die", (0.7, 0.0), (0.7, 0.0), toy_z=0.09, other_yaw=0.3), True),
     ("lift", layout("bowl", "die", (0.7, 0.0), (0.5, -0.5)), False),
+    ("pour", layout("bowl", "ball", (0.7, 0.0), (0.7, 0.0), toy_z=0.09, other_yaw=0.3), True),
+    ("pour", layout("bowl", "die", (0.7, 0.0), (0.5, -0.5)), False),  # nothing in the bowl
     ("take", layout("plate", "small cube", (0.5, -0.5), (0.7, 0.2)), True),
+    ("take", layout("plate", "small cube", (0.5, -0.5), (1.6, 0.2)), False),  # out of reach
     ("put", layout("bin", "small cube", (0.6, -0.3), (0.7, 0.2)), True),
+    ("put", layout("bin", "small cube", (1.6, -0.3), (0.7, 0.2)), False),  # the bin out of reach
     ("unobstruct", layout("block", "small cube", (0.6, 0.0), (0.85, 0.0)), True),
     ("unobstruct", layout("block", "small cube", (0.6, 0.4), (0.85, -0.3)), False),
     ("rake-pull", layout("T-rake", "small cube", (0.5, 0.0), (0.75, 0.0), other_z=0.26), True),
     ("rake-pull", layout("T-rake", "small cube", (0.5, 0.0), (0.75, 0.5), other_z=0.26), False),
     ("rake-push", layout("T-rake", "small cube", (0.5, 0.0), (1.0, 0.0), other_z=0.26), True),
+    ("rake-push", layout("T-rake", "small cube", (0.5, 0.0), (1.0, 0.5), other_z=0.26), False),
 ]
+
+
+# why these failure cases fail (out of reach, or nothing for the stroke or the tilt to move)
+FAILURES = {("pour", False): "no_effect", ("take", False): "unreachable",
+            ("put", False): "blocked", ("rake-push", False): "no_effect"}
 
 
 @pytest.mark.parametrize(("action", "scene_layout", "expected"), CASES,
@@ -60,6 +70,7 @@ def test_program_outcome_follows_from_the_physics(sim, action, scene_layout, exp
     outcome = act(sim, action, scene_layout)
     assert outcome.success is expected, outcome
     assert (outcome.failure == "none") is expected
+    assert outcome.failure == FAILURES.get((action, expected), outcome.failure)
     assert outcome.toy_displacement.shape == (3,) and outcome.tool_orientation.shape == (4,)
 
 

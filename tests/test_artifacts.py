@@ -59,8 +59,9 @@ def test_streaming_writer_matches_rows(tmp_path):
     with TableWriter(path, SCHEMA, params={}) as writer:
         writer.write(_table(2))
         writer.write(_table(3))
-    assert read_table(path, SCHEMA).num_rows == 5
-    assert sum(b.num_rows for b in iter_batches(path, SCHEMA, batch_size=2)) == 5
+    expected = pa.concat_tables([_table(2), _table(3)]).to_pylist()
+    assert read_table(path, SCHEMA).to_pylist() == expected
+    assert [r for b in iter_batches(path, SCHEMA, batch_size=2) for r in b.to_pylist()] == expected
 
 
 def test_streaming_writer_bytes_do_not_depend_on_batching(tmp_path):

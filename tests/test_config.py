@@ -99,7 +99,8 @@ def test_bad_values_in_params_yaml_fail_naming_the_key(edit, message, tmp_path):
     path.write_text(yaml.safe_dump(data))
     with pytest.raises(ConfigError) as info:
         load_params(path)
-    assert ".".join(edit) in str(info.value) or ".".join(edit[:-1]) in str(info.value)
+    assert str(info.value).startswith(".".join(edit) + ": ")
+    assert "\n" not in str(info.value)
 
 
 def test_unknown_action_is_a_clear_error():
@@ -247,7 +248,7 @@ def test_a_key_missing_from_conf_fails_composition(tmp_path):
 
 @pytest.mark.parametrize(("override", "message"), [
     ("actions.lift.lift_height=-1", "actions.lift.lift_height: must be > 0, got -1.0"),
-    ("simulate.trials=0", "simulate.trials: "),
+    ("simulate.trials=0", "simulate.trials: must be >= 1, got 0"),
     ("actions.pour.trials=0", "actions.pour.trials: must be >= 1"),
     ("actions.unobstruct.partner=table", "actions.unobstruct.partner: must be one of"),
     ("actions.lift.partner=rake", "actions.lift.partner: must not be 'rake' for program 'lift'"),

@@ -227,9 +227,12 @@ def test_evaluate_writes_metrics_claims_unseen_and_figures(tmp_path, tiny_params
 
 def test_evaluate_names_a_missing_curve_file(tmp_path, tiny_params, capsys):
     evaluate = load_stage("evaluate")
-    with pytest.raises(SystemExit):
+    with pytest.raises(SystemExit) as exit_info:
         evaluate.run_stage(evaluate.main, evaluate.parser(), [
             "--params", str(tiny_params), "--actions", "pull", "--curves", str(tmp_path),
             *[a for k in ("metrics", "unseen", "claims", "plot", "figure", "reliability",
                           "unseen-figure") for a in (f"--{k}", str(tmp_path / k))]])
-    assert "pull/curve_predictions.parquet" in capsys.readouterr().err
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and \
+        "pull/curve_predictions.parquet" in err[0], err

@@ -63,12 +63,32 @@ def run(params: Path, trials: Path, points: Path, out: Path, rerun: Path, worker
         "--workers", str(workers)])
 
 
-def test_stage_writes_one_row_per_kept_scene_deterministically(tmp_path, tiny_params):
+def test_the_features_are_byte_identical_with_one_worker_and_a_pool_of_two(tmp_path, tiny_params,
+                                                                           monkeypatch):
+    import meansend.parallel
+
+    pools = []
+
+    class Recorded(meansend.parallel.ProcessPoolExecutor):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            pools.append(kwargs["max_workers"])
+
+    monkeypatch.setattr(meansend.parallel, "ProcessPoolExecutor", Recorded)
+    monkeypatch.setattr("meansend.features.table.SCENES_PER_WORKER", 1)  # 19 scenes for 2 workers
+    trials, points = write_inputs(tmp_path, scenes(20), tiny_params)
+    run(tiny_params, trials, points, tmp_path / "one.parquet", tmp_path / "rerun", 1)
+    assert pools == []  # in this process
+    run(tiny_params, trials, points, tmp_path / "two.parquet", tmp_path / "rerun2", 2)
+    assert pools == [2]  # 19 kept scenes in three chunks over a pool of two workers
+    assert (tmp_path / "one.parquet").read_bytes() == (tmp_path / "two.parquet").read_bytes()
+    assert read_table(tmp_path / "two.parquet", FEATURES_SCHEMA).num_rows == 19
+
+
+def test_stage_writes_one_row_per_kept_scene(tmp_path, tiny_params):
     clouds = scenes()
     trials, points = write_inputs(tmp_path, clouds, tiny_params)
     run(tiny_params, trials, points, tmp_path / "one.parquet", tmp_path / "rerun", 1)
-    run(tiny_params, trials, points, tmp_path / "two.parquet", tmp_path / "rerun2", 2)
-    assert (tmp_path / "one.parquet").read_bytes() == (tmp_path / "two.parquet").read_bytes()
     table = read_table(tmp_path / "one.parquet", FEATURES_SCHEMA)
     assert table.schema.remove_metadata().equals(FEATURES_SCHEMA)
     assert table.column("scene_id").to_pylist() == [0, 1, 2, 4]

@@ -185,11 +185,12 @@ def test_duplicate_trials_are_an_error_in_featurize(tmp_path, tiny_params, capsy
     doubled = pa.concat_tables([table, table.slice(1, 1)]).cast(TRIALS)
     write_table(trials, doubled, params=stamp(tiny_params, "simulate", "pull"), metadata={ACTION_KEY: "pull"})
     stage = load_stage("featurize")
-    with pytest.raises(SystemExit):
+    with pytest.raises(SystemExit) as exit_info:
         stage.run_stage(stage.main, stage.parser(), [
             "--params", str(tiny_params), "--action", "pull", "--trials", str(trials),
             "--points", str(points), "--out", str(tmp_path / "f.parquet"),
             "--rerun", str(tmp_path / "rerun"), "--workers", "1"])
+    assert exit_info.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"error: {trials}: duplicate scene id 1"]
 

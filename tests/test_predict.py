@@ -187,12 +187,13 @@ def test_the_rgbd_capture_gives_the_pipelines_point_clouds(pipeline):
     for role, cloud in expected.items():
         np.testing.assert_array_equal(exact.clouds[role], cloud)
     # millimetre PNG depth: the same pixels, each point within the half-millimetre rounding
-    # along its ray (the rim filter's 2 cm tolerance is far above it)
+    # of its depth, which moves it along its ray by at most 1.21 times that at the image's
+    # corners (the rim filter's 2 cm tolerance is far above it)
     rounded = capture_clouds(read_depth(out / "depth.png", camera.intrinsics), colour, camera,
                              read_colours(out / "camera.yaml"), cfg.segment)
     for role, cloud in expected.items():
         assert rounded.clouds[role].shape == cloud.shape
-        assert np.abs(rounded.clouds[role] - cloud).max() < 2e-3
+        assert np.abs(rounded.clouds[role] - cloud).max() <= 1.21 * 0.5e-3 + 1e-6
 
 
 def main_ok(cwd: Path, *args: str) -> bool:
@@ -222,7 +223,16 @@ def test_predict_from_a_capture_with_json_and_a_rerun_recording(pipeline, capsys
                                  "--rerun", str(rrd), capsys=capsys)
     assert code == 0, err
     result = json.loads(printed)
-    assert set(result) == {ACTION} and 0.0 <= result[ACTION]["probability"] <= 1.0
+    assert set(result) == {ACTION}
+    # the capture's depth.npy gives the pipeline's clouds bit for bit (the test above), so
+    # the same prediction as from the scene's exported clouds
+    code, printed, err = run_cli(pipeline, "predict", "--toy", str(out / "toy.npy"), "--other",
+                                 str(out / "other.npy"), "--action", ACTION, "--json",
+                                 capsys=capsys)
+    assert code == 0, err
+    from_clouds = json.loads(printed)[ACTION]
+    assert result[ACTION]["space"] == from_clouds["space"]
+    assert abs(result[ACTION]["probability"] - from_clouds["probability"]) <= 1e-9
     rerun = shutil.which("rerun", path=str(ROOT / ".venv" / "bin")) or shutil.which("rerun")
     if rerun:
         subprocess.run([rerun, "rrd", "verify", str(rrd)], check=True, capture_output=True)

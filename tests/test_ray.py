@@ -183,7 +183,7 @@ def test_ray_not_installed_is_a_one_line_error(params, monkeypatch, tmp_path, ca
     with pytest.raises(SystemExit) as exit_info:
         simulate_stage(params, tmp_path)
     assert exit_info.value.code == 2
-    assert capsys.readouterr().err.strip().splitlines()[-1] == (
+    assert capsys.readouterr().err.strip() == (
         "error: MEANSEND_EXECUTOR=ray: Ray is not installed (pip install 'meansend[ray]')")
 
 
@@ -193,8 +193,9 @@ def test_an_unreachable_ray_address_is_a_one_line_error_not_a_hang(params, tmp_p
     done = subprocess.run([sys.executable, str(ROOT / "stages" / "simulate.py"), *argv], env=env,
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 2
-    assert done.stderr.strip().splitlines()[-1].startswith(
-        "error: RAY_ADDRESS: no Ray cluster reachable at 127.0.0.1:1")
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(
+        "error: RAY_ADDRESS: no Ray cluster reachable at 127.0.0.1:1"), done.stderr
     assert not (tmp_path / "trials.parquet").exists()
 
 

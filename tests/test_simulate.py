@@ -190,7 +190,8 @@ def test_stage_reports_an_unknown_action_in_one_line(tmp_path, params) -> None:
                            str(tmp_path / "rerun"), "--workers", "1"],
                           cwd=ROOT, capture_output=True, text=True)
     assert done.returncode == 2
-    assert done.stderr.strip().splitlines()[-1].startswith("error: actions.juggle")
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: actions.juggle"), done.stderr
 
 
 @pytest.mark.parametrize(("section", "data", "key"), [

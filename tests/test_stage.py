@@ -177,7 +177,7 @@ def test_an_interrupted_stage_says_so_in_one_line_and_leaves_nothing_behind(tmp_
         os.killpg(stage.pid, signal.SIGINT)
     _, err = stage.communicate(timeout=60)
     assert stage.returncode == 130, err
-    assert err.strip().splitlines()[-1] == "error: interrupted (the previous outputs are kept)", err
+    assert err.strip() == "error: interrupted (the previous outputs are kept)", err
     assert "Traceback" not in err, err
     assert (tmp_path / "out.txt").read_text() == "previous"
     assert sorted(p.name for p in tmp_path.iterdir() if not p.name.startswith("worker-")) == [

@@ -51,7 +51,9 @@ def test_save_merges_every_layer_into_one_recording(tmp_path):
     printed = subprocess.run([RERUN, "rrd", "print", str(merged)], capture_output=True,
                              text=True).stdout
     assert "/scene/outcome" in printed and "/world/points/toy" in printed
-    assert printed.count("meansend/lift/scene-0") >= 1
+    # one recording, scene 0's, holding every layer (rrd print lists each store once)
+    assert printed.count("Recording,") == 1 and '"meansend/lift/scene-0"' in printed
+    assert "meansend/lift/scene-1" not in printed
 
 
 def test_print_command_lists_the_files_and_the_layout(tmp_path, capsys):

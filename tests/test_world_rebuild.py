@@ -88,8 +88,12 @@ def test_rebuild_keeps_the_robot_only_while_the_world_is_untouched() -> None:
         assert sim.client.getNumBodies() == 5 and sim.scenery.joints is scenery.joints
         rebuild(sim, TRIALS[2])  # the rake robot has no gripper: a new world
         assert not sim.scenery.gripper and sim.scenery.joints.fingers == ()
+        rake_robot = sim.scenery
+        rebuild(sim, TRIALS[3])  # another rake trial: the rake robot kept
+        assert sim.scenery.joints is rake_robot.joints
         sim.load_object("die", palette.TOY["red"], (0.5, 0.5, 0.0), (0, 0, 0, 1))
-        again = rebuild(sim, TRIALS[3])  # a stray body: built from nothing
+        again = rebuild(sim, TRIALS[3])  # a stray body: built from nothing, a new robot
+        assert sim.scenery.joints is not rake_robot.joints and not sim.scenery.gripper
         assert sim.client.getNumBodies() == 5 and set(again) == set(first)
         sim.reset()
         assert sim.scenery is None
