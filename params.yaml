@@ -1,4 +1,5 @@
 profile: default
+conf_digest: c5a58f4f8a47fa1c
 seed: 0
 paths:
   simulate: data/simulate

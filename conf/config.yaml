@@ -26,6 +26,10 @@ defaults:
   # Last, so that it scales what the groups above set: tiny (tests), default, paper.
   - profile: default
 
+# Which conf/ params.yaml comes from, filled in at composition: every stage refuses a
+# params.yaml whose digest is not that of the conf/ beside it (meansend/config/digest.py).
+conf_digest: ${meansend_conf_digest:}
+
 seed: 0
 
 paths:

@@ -208,7 +208,9 @@ def test_schema_defaults_agree_with_conf(composed):
     # conf/ is the source of every value; the dataclasses' defaults (which tests and one-section
     # code use) must say the same, section by section and action by action
     conf = yaml.safe_load(composed)
+    conf.pop("conf_digest")  # made at composition, not a value of conf/
     code = _defaults_of(Config)
+    code.pop("conf_digest")
     code.pop("actions")
     code["actions"] = {name: dataclasses.asdict(ACTION_SCHEMAS[action["program"]]())
                        for name, action in conf["actions"].items()}
@@ -298,3 +300,35 @@ def test_params_validates_before_it_writes(tmp_path):
     assert result.returncode == 2
     assert result.stderr.strip() == "error: actions.lift.lift_height: must be > 0, got -1.0"
     assert path.read_text() == "seed: 0\n"
+
+
+def test_params_composed_from_another_conf_are_refused(tmp_path, capsys):
+    from stage_scripts import load_stage
+
+    from meansend.config.digest import conf_digest
+
+    conf = tmp_path / "conf"
+    shutil.copytree(ROOT / "conf", conf)
+    params = tmp_path / "params.yaml"
+    params.write_text(compose_params(conf, ["profile=tiny"], plugins_path=ROOT), encoding="utf-8")
+    # composed from the conf/ beside it, an override included: accepted
+    assert load_params(params).conf_digest == conf_digest(conf) == conf_digest(ROOT / "conf")
+    train = conf / "train" / "default.yaml"
+    train.write_text("# a comment, which changes no value\n" + train.read_text())
+    assert load_params(params).profile == "tiny"
+    train.write_text(train.read_text().replace("n_estimators: 50", "n_estimators: 60"))
+    expected = (f"{params}: not composed from {conf}/ as it is now (edited since?): run "
+                "`meansend params` to compose it again")
+    with pytest.raises(ConfigError) as info:
+        load_params(params)
+    assert str(info.value) == expected
+    stage = load_stage("balance")  # a stage says so before it reads anything
+    with pytest.raises(SystemExit) as exit_info:
+        stage.run_stage(stage.main, stage.parser(), [
+            "--params", str(params), "--action", "lift", "--features", str(tmp_path / "no.parquet"),
+            "--trials", str(tmp_path / "no.parquet"), "--out", str(tmp_path / "split.parquet"),
+            "--report", str(tmp_path / "b.json")])
+    assert exit_info.value.code == 2
+    assert capsys.readouterr().err.strip() == f"error: {expected}"
+    params.write_text(compose_params(conf, ["profile=tiny"], plugins_path=ROOT), encoding="utf-8")
+    assert load_params(params).conf_digest == conf_digest(conf) != conf_digest(ROOT / "conf")

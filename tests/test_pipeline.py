@@ -230,6 +230,24 @@ def test_a_bad_value_in_params_yaml_keeps_the_outputs(repo):
         (path / "params.yaml").write_text(original)
 
 
+def test_conf_edited_without_composing_again_fails_dvc_repro(repo):
+    path = repo["path"]
+    train = path / "conf" / "train" / "default.yaml"
+    original = train.read_text()
+    train.write_text(original.replace("n_estimators: 50", "n_estimators: 60"))
+    before = _outputs(path)
+    try:
+        # DVC sees no change (params.yaml is as it was); the first stage it runs says why
+        lines = _fails(["dvc", "repro", "--force", "--single-item",
+                        "pipeline/balance/dvc.yaml:balance@lift"], path)
+        errors = [line for line in lines if line.startswith("error: ")]
+        assert errors == ["error: params.yaml: not composed from conf/ as it is now (edited "
+                          "since?): run `meansend params` to compose it again"], lines
+        assert _outputs(path) == before
+    finally:
+        train.write_text(original)
+
+
 def test_a_corrupt_input_fails_its_stage_and_keeps_every_output(repo):
     path = repo["path"]
     trials = path / "data" / "simulate" / "lift" / "trials.parquet"

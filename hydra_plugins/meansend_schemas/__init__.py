@@ -10,4 +10,6 @@ class MeansendSchemaPlugin(SearchPathPlugin):
     def manipulate_search_path(self, search_path: ConfigSearchPath) -> None:
         from meansend.config.hydra_schema import register_schemas
 
-        register_schemas()
+        # the primary config directory (`conf/`), whose digest composition records
+        main = [e.path for e in search_path.get_path() if e.provider == "main"]
+        register_schemas(main[0].removeprefix("file://") if main else None)

@@ -17,6 +17,7 @@ from typing import Any
 
 import yaml
 
+from meansend.config.digest import check_composed
 from meansend.config.root import Config
 from meansend.errors import ConfigError
 
@@ -36,7 +37,8 @@ STAMPED: dict[str, tuple[str, ...]] = {
 
 
 def load_params(path: str | Path = "params.yaml") -> Config:
-    """Read and validate `params.yaml`; a missing, unparsable or invalid file is a ConfigError."""
+    """Read and validate `params.yaml`; a missing, unparsable or invalid file is a ConfigError,
+    and so is one with a `conf/` beside it that it was not composed from (`check_composed`)."""
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"{path}: no such params file (run `meansend params` to compose conf/)")
@@ -50,7 +52,9 @@ def load_params(path: str | Path = "params.yaml") -> Config:
         raise ConfigError(f"{path}: not UTF-8 text (byte {exc.start})") from None
     if not isinstance(raw, Mapping):
         raise ConfigError(f"{path}: expected a mapping of params sections")
-    return to_dataclass(Config, raw, "", complete=True)
+    cfg = to_dataclass(Config, raw, "", complete=True)
+    check_composed(path, cfg.conf_digest)
+    return cfg
 
 
 def to_dataclass(cls: type, data: Any, key: str, *, complete: bool = False) -> Any:

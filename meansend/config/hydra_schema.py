@@ -64,11 +64,17 @@ def checked(value: str, *, _root_: Any) -> str:
     return value
 
 
-def register_schemas() -> None:
+def register_schemas(conf_dir: str | None = None) -> None:
     """Store the root schema as `meansend_schema`, each action's as `action/<program>_schema`,
-    and register the validating resolver."""
+    and register the validating resolver and the one that gives `conf_dir`'s digest."""
     from hydra.core.config_store import ConfigStore
     from omegaconf import OmegaConf
+
+    from meansend.config.digest import RESOLVER as DIGEST
+    from meansend.config.digest import conf_digest
+
+    digest = conf_digest(conf_dir) if conf_dir else ""
+    OmegaConf.register_new_resolver(DIGEST, lambda: digest, replace=True)
 
     store = ConfigStore.instance()
     store.store(name="meansend_schema", node=without_defaults(Config))

@@ -47,6 +47,7 @@ class RerunConfig:
 @dataclass
 class Config:
     profile: str = "default"
+    conf_digest: str = ""  # which conf/ this was composed from (meansend.config.digest)
     seed: int = 0
     paths: PathsConfig = field(default_factory=PathsConfig)
     rerun: RerunConfig = field(default_factory=RerunConfig)

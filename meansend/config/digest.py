@@ -1,0 +1,50 @@
+"""Which `conf/` a params file was composed from: the digest of conf/'s content.
+
+Composition (`meansend params`, or DVC's own for `dvc exp run`) fills `conf_digest` in
+through the `meansend_conf_digest` resolver, which the Hydra plugin registers with the
+digest of the config directory being composed. Every stage checks, before it reads
+anything, that a params file with a `conf/` beside it holds that conf/'s digest
+(`check_composed`): after an edit of conf/ that `meansend params` did not follow, `dvc
+repro` would otherwise run on the old values and report nothing. The digest is of the
+parsed YAML of every file, so comments and layout do not count; overrides (`dvc exp run
+-S`) do not enter it, so an experiment's params.yaml passes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import yaml
+
+from meansend.errors import ConfigError
+
+RESOLVER = "meansend_conf_digest"
+KEY = "conf_digest"
+
+
+def conf_digest(conf_dir: str | Path) -> str:
+    """16 hex digits of sha256 over every YAML file under `conf_dir`: its path and content."""
+    conf_dir = Path(conf_dir)
+    digest = hashlib.sha256()
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    for path in sorted(conf_dir.rglob("*.yaml")):
+        try:
+            content = yaml.load(path.read_text(encoding="utf-8"), Loader=loader)
+        except (OSError, UnicodeDecodeError, yaml.YAMLError):
+            content = path.read_bytes().hex()  # composition reports what is wrong with it
+        digest.update(path.relative_to(conf_dir).as_posix().encode() + b"\0")
+        digest.update(json.dumps(content, sort_keys=True, default=str).encode() + b"\0")
+    return digest.hexdigest()[:16]
+
+
+def check_composed(params: str | Path, recorded: str) -> None:
+    """A ConfigError unless `params` (whose `conf_digest` is `recorded`) was composed from the
+    `conf/` beside it, as it is now; a params file with no conf/ beside it is not checked."""
+    conf = Path(params).parent / "conf"
+    if not (conf / "config.yaml").is_file():
+        return
+    if recorded != conf_digest(conf):
+        raise ConfigError(f"{params}: not composed from {conf}/ as it is now (edited since?): "
+                          "run `meansend params` to compose it again")
