@@ -315,6 +315,7 @@ def test_params_composed_from_another_conf_are_refused(tmp_path, capsys):
     assert load_params(params).conf_digest == conf_digest(conf) == conf_digest(ROOT / "conf")
     train = conf / "train" / "default.yaml"
     train.write_text("# a comment, which changes no value\n" + train.read_text())
+    (conf / "train" / ".#default.yaml").write_text("an editor's lock file")
     assert load_params(params).profile == "tiny"
     train.write_text(train.read_text().replace("n_estimators: 50", "n_estimators: 60"))
     expected = (f"{params}: not composed from {conf}/ as it is now (edited since?): run "

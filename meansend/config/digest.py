@@ -25,15 +25,20 @@ KEY = "conf_digest"
 
 
 def conf_digest(conf_dir: str | Path) -> str:
-    """16 hex digits of sha256 over every YAML file under `conf_dir`: its path and content."""
+    """16 hex digits of sha256 over every YAML file under `conf_dir` (hidden ones, an
+    editor's lock or swap files, left out): its path and content."""
     conf_dir = Path(conf_dir)
     digest = hashlib.sha256()
     loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
     for path in sorted(conf_dir.rglob("*.yaml")):
+        if any(part.startswith(".") for part in path.relative_to(conf_dir).parts):
+            continue
         try:
             content = yaml.load(path.read_text(encoding="utf-8"), Loader=loader)
-        except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        except (UnicodeDecodeError, yaml.YAMLError):
             content = path.read_bytes().hex()  # composition reports what is wrong with it
+        except OSError as exc:  # unreadable (composition would say so): its reason counts
+            content = f"unreadable: {exc.strerror}"
         digest.update(path.relative_to(conf_dir).as_posix().encode() + b"\0")
         digest.update(json.dumps(content, sort_keys=True, default=str).encode() + b"\0")
     return digest.hexdigest()[:16]
