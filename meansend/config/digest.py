@@ -2,8 +2,8 @@
 
 Composition (`meansend params`, or DVC's own for `dvc exp run`) fills `conf_digest` in
 through the `meansend_conf_digest` resolver, which the Hydra plugin registers with the
-digest of the config directory being composed. Every stage checks, before it reads
-anything, that a params file with a `conf/` beside it holds that conf/'s digest
+digest of the config directory being composed. Every stage checks (`load_params`, before
+it reads anything else), that a params file with a `conf/` beside it holds that conf/'s digest
 (`check_composed`): after an edit of conf/ that `meansend params` did not follow, `dvc
 repro` would otherwise run on the old values and report nothing. The digest is of the
 parsed YAML of every file, so comments and layout do not count; overrides (`dvc exp run
@@ -21,7 +21,6 @@ import yaml
 from meansend.errors import ConfigError
 
 RESOLVER = "meansend_conf_digest"
-KEY = "conf_digest"
 
 
 def conf_digest(conf_dir: str | Path) -> str:
@@ -34,13 +33,14 @@ def conf_digest(conf_dir: str | Path) -> str:
         if any(part.startswith(".") for part in path.relative_to(conf_dir).parts):
             continue
         try:
-            content = yaml.load(path.read_text(encoding="utf-8"), Loader=loader)
-        except (UnicodeDecodeError, yaml.YAMLError):
-            content = path.read_bytes().hex()  # composition reports what is wrong with it
+            content = json.dumps(yaml.load(path.read_text(encoding="utf-8"), Loader=loader),
+                                 sort_keys=True, default=str)
+        except (UnicodeDecodeError, yaml.YAMLError, TypeError):  # composition says what is wrong
+            content = path.read_bytes().hex()
         except OSError as exc:  # unreadable (composition would say so): its reason counts
             content = f"unreadable: {exc.strerror}"
         digest.update(path.relative_to(conf_dir).as_posix().encode() + b"\0")
-        digest.update(json.dumps(content, sort_keys=True, default=str).encode() + b"\0")
+        digest.update(content.encode() + b"\0")
     return digest.hexdigest()[:16]
 
 
