@@ -1,5 +1,5 @@
 profile: default
-conf_digest: c5a58f4f8a47fa1c
+conf_digest: 18f7d058e4761091
 seed: 0
 paths:
   simulate: data/simulate

@@ -33,6 +33,7 @@ def _params(args: argparse.Namespace) -> None:
         except (yaml.YAMLError, UnicodeDecodeError):
             raise MeansendError(f"{out}: not valid YAML (run `meansend params`)") from None
         differ = key_diff(current, composed, (str(out), f"{args.conf}/"))
+        differ.sort(key=lambda line: line.startswith("conf_digest:"))  # the values first
         if differ:
             more = f" (and {len(differ) - 1} more)" if len(differ) > 1 else ""
             raise MeansendError(f"{out}: out of date with {args.conf}/: {differ[0]}{more} "

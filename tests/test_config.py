@@ -317,9 +317,17 @@ def test_params_composed_from_another_conf_are_refused(tmp_path, capsys):
     train.write_text("# a comment, which changes no value\n" + train.read_text())
     (conf / "train" / ".#default.yaml").write_text("an editor's lock file")
     assert load_params(params).profile == "tiny"
+    tiny = conf / "profile" / "tiny.yaml"
+    package = tiny.read_text()
+    assert package.startswith("# @package _global_\n")
+    tiny.write_text(package.replace("# @package _global_", "# @package _global_.train", 1))
+    with pytest.raises(ConfigError, match="not composed from"):  # a Hydra directive counts
+        load_params(params)
+    tiny.write_text(package)
     train.write_text(train.read_text().replace("n_estimators: 50", "n_estimators: 60"))
     expected = (f"{params}: not composed from {conf}/ as it is now (edited since?): run "
-                "`meansend params` to compose it again")
+                "`meansend params profile=tiny` (and an experiment's other -S overrides) to "
+                "compose it again")
     with pytest.raises(ConfigError) as info:
         load_params(params)
     assert str(info.value) == expected

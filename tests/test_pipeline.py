@@ -242,7 +242,8 @@ def test_conf_edited_without_composing_again_fails_dvc_repro(repo):
                         "pipeline/balance/dvc.yaml:balance@lift"], path)
         errors = [line for line in lines if line.startswith("error: ")]
         assert errors == ["error: params.yaml: not composed from conf/ as it is now (edited "
-                          "since?): run `meansend params` to compose it again"], lines
+                          "since?): run `meansend params profile=tiny` (and an experiment's "
+                          "other -S overrides) to compose it again"], lines
         assert _outputs(path) == before
     finally:
         train.write_text(original)

@@ -53,7 +53,7 @@ def load_params(path: str | Path = "params.yaml") -> Config:
     if not isinstance(raw, Mapping):
         raise ConfigError(f"{path}: expected a mapping of params sections")
     cfg = to_dataclass(Config, raw, "", complete=True)
-    check_composed(path, cfg.conf_digest)
+    check_composed(path, cfg.conf_digest, cfg.profile)
     return cfg
 
 

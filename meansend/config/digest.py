@@ -2,12 +2,14 @@
 
 Composition (`meansend params`, or DVC's own for `dvc exp run`) fills `conf_digest` in
 through the `meansend_conf_digest` resolver, which the Hydra plugin registers with the
-digest of the config directory being composed. Every stage checks (`load_params`, before
-it reads anything else), that a params file with a `conf/` beside it holds that conf/'s digest
-(`check_composed`): after an edit of conf/ that `meansend params` did not follow, `dvc
-repro` would otherwise run on the old values and report nothing. The digest is of the
-parsed YAML of every file, so comments and layout do not count; overrides (`dvc exp run
--S`) do not enter it, so an experiment's params.yaml passes.
+digest of the config directory being composed. Every stage checks (`load_params`, before it
+reads anything else) that a params file with a `conf/` beside it holds that conf/'s digest
+(`check_composed`): after an edit of conf/ that `meansend params` did not follow, a stage
+that runs (forced, or for another change) would otherwise use the old values. DVC cannot see
+such an edit (it reads params.yaml): `make repro` checks the whole file first. The digest is
+of the parsed YAML of every file and of Hydra's `# @` directives, so other comments and the
+layout do not count; overrides (`dvc exp run -S`) do not enter it, so an experiment's
+params.yaml passes.
 """
 
 from __future__ import annotations
@@ -33,8 +35,11 @@ def conf_digest(conf_dir: str | Path) -> str:
         if any(part.startswith(".") for part in path.relative_to(conf_dir).parts):
             continue
         try:
-            content = json.dumps(yaml.load(path.read_text(encoding="utf-8"), Loader=loader),
-                                 sort_keys=True, default=str)
+            text = path.read_text(encoding="utf-8")
+            # Hydra's directives (`# @package ...`) are comments to YAML but change composition
+            directives = [line for line in text.splitlines() if line.startswith("# @")]
+            content = json.dumps([directives, yaml.load(text, Loader=loader)], sort_keys=True,
+                                 default=str)
         except (UnicodeDecodeError, yaml.YAMLError, TypeError):  # composition says what is wrong
             content = path.read_bytes().hex()
         except OSError as exc:  # unreadable (composition would say so): its reason counts
@@ -44,12 +49,15 @@ def conf_digest(conf_dir: str | Path) -> str:
     return digest.hexdigest()[:16]
 
 
-def check_composed(params: str | Path, recorded: str) -> None:
-    """A ConfigError unless `params` (whose `conf_digest` is `recorded`) was composed from the
-    `conf/` beside it, as it is now; a params file with no conf/ beside it is not checked."""
+def check_composed(params: str | Path, recorded: str, profile: str = "default") -> None:
+    """A ConfigError unless `params` (whose `conf_digest` is `recorded`, of profile `profile`)
+    was composed from the `conf/` beside it, as it is now; a params file with no conf/ beside
+    it is not checked (nor one composed from another config directory: docs/CONTRACTS.md)."""
     conf = Path(params).parent / "conf"
     if not (conf / "config.yaml").is_file():
         return
     if recorded != conf_digest(conf):
+        command = "meansend params" + ("" if profile == "default" else f" profile={profile}")
         raise ConfigError(f"{params}: not composed from {conf}/ as it is now (edited since?): "
-                          "run `meansend params` to compose it again")
+                          f"run `{command}` (and an experiment's other -S overrides) to compose "
+                          "it again")
