@@ -1,16 +1,17 @@
 # The meansend pipeline. Paths come from params.yaml (`paths`), composed from conf/.
 # Each per-action step has its own file, pipeline/<step>/dvc.yaml (simulate, render, segment,
 # featurize, balance, train), and fans out with `foreach` over `actions`; the cross-action
-# stages below read every action's outputs, so `dvc repro` (this file) runs all 56 stages.
+# stages below read every action's outputs, and `conf` checks params.yaml against conf/, so `dvc
+# repro` (this file) runs all 57 stages.
 # Why one file a step: after every stage DVC re-reads and rewrites that stage's whole
-# dvc.lock, and with one lock for all 56 stages that bookkeeping slowed every run
+# dvc.lock, and with one lock for every stage that bookkeeping slowed every run
 # (docs/SPEED.md). A stage in a step file is named by its path:
 # `dvc repro pipeline/render/dvc.yaml:render@lift`.
 # Each per-action stage lists exactly the params it reads, so changing one action's params
 # makes only that action's chain (and the stages below) stale.
 # Code deps: every module of meansend a stage's script imports, directly or not (imports inside
 # functions included), and the foundation every stage runs on (meansend/__init__.py, errors,
-# config, seeding, artifacts, parallel, stage). tests/test_deps.py derives each stage's import
+# config, seeding, artifacts, parallel, ray_executor, stage). tests/test_deps.py derives each stage's import
 # closure and fails naming the stage and the module its deps miss.
 # Every output is `persist: true`: DVC leaves it in place while the stage runs, so a stage that
 # fails (bad params, a corrupt input) keeps the previous outputs; every writer replaces its file
@@ -19,6 +20,24 @@
 # Rerun recordings (paths.rerun) are written by the stages but are no DVC outputs: their bytes
 # differ from run to run, and no stage reads them (git ignores them; `meansend view` opens them).
 stages:
+  # conf/ itself, which DVC cannot see through params.yaml: after an edit of conf/ without
+  # `meansend params`, `dvc status` names this stage and `dvc repro` fails here in one line
+  conf:
+    cmd: python stages/conf.py --params params.yaml
+    deps:
+      - stages/conf.py
+      - meansend/__init__.py
+      - meansend/errors.py
+      - meansend/config
+      - meansend/seeding.py
+      - meansend/artifacts.py
+      - meansend/parallel.py
+      - meansend/ray_executor.py
+      - meansend/stage.py
+      - conf
+    params:
+      - conf_digest
+
   evaluate:
     cmd: >-
       python stages/evaluate.py

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import logging
 import re
 import shutil
 import subprocess
@@ -302,7 +303,7 @@ def test_params_validates_before_it_writes(tmp_path):
     assert path.read_text() == "seed: 0\n"
 
 
-def test_params_composed_from_another_conf_are_refused(tmp_path, capsys):
+def test_params_composed_from_another_conf_are_refused(tmp_path, capsys, caplog):
     from stage_scripts import load_stage
 
     from meansend.config.digest import conf_digest
@@ -339,5 +340,35 @@ def test_params_composed_from_another_conf_are_refused(tmp_path, capsys):
             "--report", str(tmp_path / "b.json")])
     assert exit_info.value.code == 2
     assert capsys.readouterr().err.strip() == f"error: {expected}"
+    check = load_stage("conf")  # the stage that makes dvc status and dvc repro see conf/
+    with pytest.raises(SystemExit) as exit_info:
+        check.run_stage(check.main, check.parser(), ["--params", str(params)])
+    assert exit_info.value.code == 2
+    assert capsys.readouterr().err.strip() == f"error: {expected}"
     params.write_text(compose_params(conf, ["profile=tiny"], plugins_path=ROOT), encoding="utf-8")
     assert load_params(params).conf_digest == conf_digest(conf) != conf_digest(ROOT / "conf")
+    with caplog.at_level(logging.INFO, logger="conf"):
+        check.run_stage(check.main, check.parser(), ["--params", str(params)])
+    assert f"composed from {conf}/ as it is now (profile tiny, digest {conf_digest(conf)})" \
+        in caplog.text
+
+
+def test_the_conf_stage_refuses_a_params_file_without_conf_beside_it(tmp_path, capsys):
+    from stage_scripts import load_stage
+
+    params = tmp_path / "params.yaml"
+    shutil.copy(ROOT / "params.yaml", params)
+    check = load_stage("conf")
+    with pytest.raises(SystemExit) as exit_info:
+        check.run_stage(check.main, check.parser(), ["--params", str(params)])
+    assert exit_info.value.code == 2
+    assert capsys.readouterr().err.strip() == \
+        f"error: {tmp_path / 'conf'}/config.yaml: no such file (params.yaml is composed from conf/)"
+
+
+def test_the_conf_stage_depends_on_conf_and_its_digest_alone():
+    stage = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]["conf"]
+    assert "conf" in stage["deps"] and stage["params"] == ["conf_digest"]
+    assert "outs" not in stage  # nothing can go stale below it: a new digest reruns the check
+    assert [name for name, other in _pipeline().items() if "conf_digest" in
+            (other.get("do", other).get("params") or [])] == ["conf"]

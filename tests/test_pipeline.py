@@ -171,6 +171,22 @@ def test_second_repro_is_a_no_op(repo):
     print(f"no-op dvc repro: {time.perf_counter() - start:.1f} s")
 
 
+def test_conf_edited_and_composed_again_reruns_the_check_and_what_changed(repo):
+    # before any test edits params.yaml by hand: composing again gives the run's values
+    path = repo["path"]
+    evaluate = path / "conf" / "evaluate" / "default.yaml"
+    original = evaluate.read_text()
+    evaluate.write_text(original.replace("margin: 0.02", "margin: 0.03"))
+    try:
+        _run(["meansend", "params", "profile=tiny"], path)
+        ran = _stages(_run(["dvc", "repro"], path).stdout)
+        assert sorted(ran) == ["conf", "evaluate"], ran  # correlate reads no evaluate.margin
+    finally:
+        evaluate.write_text(original)
+        _run(["meansend", "params", "profile=tiny"], path)
+    assert sorted(_stages(_run(["dvc", "repro"], path).stdout)) == ["conf", "evaluate"]
+
+
 def test_changing_a_lift_param_reruns_only_lift_and_cross_action_stages(repo):
     path = repo["path"]
     params = yaml.safe_load((path / "params.yaml").read_text())
@@ -236,17 +252,25 @@ def test_conf_edited_without_composing_again_fails_dvc_repro(repo):
     original = train.read_text()
     train.write_text(original.replace("n_estimators: 50", "n_estimators: 60"))
     before = _outputs(path)
+    expected = ["error: params.yaml: not composed from conf/ as it is now (edited since?): run "
+                "`meansend params profile=tiny` (and an experiment's other -S overrides) to "
+                "compose it again"]
     try:
-        # DVC sees no change (params.yaml is as it was); the first stage it runs says why
+        # params.yaml is as it was: only the stage `conf`, whose dep is conf/, is stale
+        status = json.loads(_run(["dvc", "status", "--json"], path).stdout)
+        assert {_name(address) for address in status} == {"conf"}, status
+        lines = _fails(["dvc", "repro"], path)
+        assert [line for line in lines if line.startswith("error: ")] == expected, lines
+        assert _stages("\n".join(lines)) == ["conf"]
+        assert _outputs(path) == before
+        # a stage forced to run says the same before it reads anything
         lines = _fails(["dvc", "repro", "--force", "--single-item",
                         "pipeline/balance/dvc.yaml:balance@lift"], path)
-        errors = [line for line in lines if line.startswith("error: ")]
-        assert errors == ["error: params.yaml: not composed from conf/ as it is now (edited "
-                          "since?): run `meansend params profile=tiny` (and an experiment's "
-                          "other -S overrides) to compose it again"], lines
+        assert [line for line in lines if line.startswith("error: ")] == expected, lines
         assert _outputs(path) == before
     finally:
         train.write_text(original)
+    assert json.loads(_run(["dvc", "status", "--json"], path).stdout) == {}
 
 
 def test_a_corrupt_input_fails_its_stage_and_keeps_every_output(repo):

@@ -17,7 +17,7 @@ from typing import Any
 
 import yaml
 
-from meansend.config.digest import check_composed
+from meansend.config.digest import SAFE_LOADER, check_composed
 from meansend.config.root import Config
 from meansend.errors import ConfigError
 
@@ -43,7 +43,7 @@ def load_params(path: str | Path = "params.yaml") -> Config:
     if not path.is_file():
         raise ConfigError(f"{path}: no such params file (run `meansend params` to compose conf/)")
     try:
-        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+        raw = yaml.load(path.read_text(encoding="utf-8"), Loader=SAFE_LOADER)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""

@@ -5,11 +5,12 @@ through the `meansend_conf_digest` resolver, which the Hydra plugin registers wi
 digest of the config directory being composed. Every stage checks (`load_params`, before it
 reads anything else) that a params file with a `conf/` beside it holds that conf/'s digest
 (`check_composed`): after an edit of conf/ that `meansend params` did not follow, a stage
-that runs (forced, or for another change) would otherwise use the old values. DVC cannot see
-such an edit (it reads params.yaml): `make repro` checks the whole file first. The digest is
-of the parsed YAML of every file and of Hydra's `# @` directives, so other comments and the
-layout do not count; overrides (`dvc exp run -S`) do not enter it, so an experiment's
-params.yaml passes.
+that runs (forced, or for another change) would otherwise use the old values. DVC reads
+params.yaml, not conf/: the stage `conf` (stages/conf.py), whose dep is conf/, makes `dvc
+status` name such an edit and `dvc repro` fail on it; `make repro` checks the whole file
+first. The digest is of the parsed YAML of every file and of Hydra's `# @` directives, so
+other comments and the layout do not count; overrides (`dvc exp run -S`) do not enter it, so
+an experiment's params.yaml passes.
 """
 
 from __future__ import annotations
@@ -23,6 +24,9 @@ import yaml
 from meansend.errors import ConfigError
 
 RESOLVER = "meansend_conf_digest"
+# libyaml's safe loader where PyYAML was built with it: 2 ms against 34 ms for params.yaml,
+# which every stage and every `meansend` command reads (`load_params`)
+SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
 def conf_digest(conf_dir: str | Path) -> str:
@@ -30,7 +34,6 @@ def conf_digest(conf_dir: str | Path) -> str:
     editor's lock or swap files, left out): its path and content."""
     conf_dir = Path(conf_dir)
     digest = hashlib.sha256()
-    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
     for path in sorted(conf_dir.rglob("*.yaml")):
         if any(part.startswith(".") for part in path.relative_to(conf_dir).parts):
             continue
@@ -38,7 +41,7 @@ def conf_digest(conf_dir: str | Path) -> str:
             text = path.read_text(encoding="utf-8")
             # Hydra's directives (`# @package ...`) are comments to YAML but change composition
             directives = [line for line in text.splitlines() if line.startswith("# @")]
-            content = json.dumps([directives, yaml.load(text, Loader=loader)], sort_keys=True,
+            content = json.dumps([directives, yaml.load(text, Loader=SAFE_LOADER)], sort_keys=True,
                                  default=str)
         except (UnicodeDecodeError, yaml.YAMLError, TypeError):  # composition says what is wrong
             content = path.read_bytes().hex()
