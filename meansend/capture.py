@@ -22,7 +22,7 @@ import numpy as np
 import yaml
 
 from meansend.artifacts import atomic_path, write_text
-from meansend.clouds import CloudError
+from meansend.clouds import CloudError, missing_file
 from meansend.config.segment import SegmentConfig
 from meansend.segmentation import consistent_rim, known_colours, segment_colours
 from meansend.sensor.camera import Camera, CameraPose, Intrinsics, backproject
@@ -78,7 +78,7 @@ def read_camera_yaml(path: str | Path) -> dict[str, Any]:
     """The mapping of a camera YAML file; unreadable or not a mapping is a CloudError."""
     path = Path(path)
     if not path.is_file():
-        raise CloudError(f"{path}: no such file")
+        raise CloudError(f"{path}: {missing_file(path)}")
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
@@ -142,7 +142,7 @@ def read_depth(path: str | Path, k: Intrinsics) -> np.ndarray:
     """Depth (H, W) float32 metres, NaN = no reading (0, or outside near..far)."""
     path = Path(path)
     if not path.is_file():
-        raise CloudError(f"{path}: no such file")
+        raise CloudError(f"{path}: {missing_file(path)}")
     if path.suffix.lower() == ".npy":
         try:
             depth = np.load(path, allow_pickle=False)
@@ -163,6 +163,10 @@ def read_depth(path: str | Path, k: Intrinsics) -> np.ndarray:
     depth = depth.copy()
     with np.errstate(invalid="ignore"):
         depth[(depth <= 0) | (depth < k.near) | (depth > k.far)] = np.nan
+    if np.isnan(depth).all():
+        hint = " (millimetres? a .npy depth is in metres)" if path.suffix.lower() == ".npy" else ""
+        raise CloudError(f"{path}: no depth reading within the camera's near..far "
+                         f"({k.near:g}..{k.far:g} m){hint}")
     return depth
 
 
@@ -170,7 +174,7 @@ def read_colour(path: str | Path, k: Intrinsics) -> np.ndarray:
     """Colour (H, W, 3) uint8 RGB of a PNG file."""
     path = Path(path)
     if not path.is_file():
-        raise CloudError(f"{path}: no such file")
+        raise CloudError(f"{path}: {missing_file(path)}")
     image = _read_png(path, mode="RGB")
     _check_size(path, image.shape[:2], k)
     return image

@@ -27,11 +27,15 @@ def _params(args: argparse.Namespace) -> None:
     out = Path(args.out)
     if args.check:
         if not out.is_file():
-            raise MeansendError(f"{out}: no such file (run `meansend params`)")
+            what = "a folder, not a file" if out.is_dir() else "no such file"
+            raise MeansendError(f"{out}: {what} (run `meansend params`)")
         try:
             current = yaml.safe_load(out.read_text(encoding="utf-8"))
         except (yaml.YAMLError, UnicodeDecodeError):
             raise MeansendError(f"{out}: not valid YAML (run `meansend params`)") from None
+        if not isinstance(current, dict):
+            raise MeansendError(f"{out}: expected a mapping of params sections (run "
+                                "`meansend params`)")
         differ = key_diff(current, composed, (str(out), f"{args.conf}/"))
         differ.sort(key=lambda line: line.startswith("conf_digest:"))  # the values first
         if differ:
@@ -66,6 +70,9 @@ def _scene(args: argparse.Namespace, cfg):
                                     "--camera")
         if args.toy or args.other:
             raise MeansendError("--toy/--other: give either two clouds or an RGB-D capture")
+        if args.pose:
+            raise MeansendError("--pose: only for two clouds (a capture's pose is in its "
+                                "--camera file)")
         return scene_from_capture(args.depth, args.colour, args.camera, segment=cfg.segment,
                                   workspace_radius=radius,
                                   colours={"toy": args.toy_colour, "other": args.other_colour})
@@ -73,7 +80,14 @@ def _scene(args: argparse.Namespace, cfg):
         if not getattr(args, role):
             raise MeansendError(f"--{role}: give the {role}'s point cloud (or an RGB-D capture: "
                                 "--depth, --colour, --camera)")
-    return scene_from_clouds(args.toy, args.other, pose=args.pose, workspace_radius=radius)
+    for flag, why in (("camera", "for clouds in a camera's frame, give its file as --pose"),
+                      ("toy_colour", "a cloud file is one object already"),
+                      ("other_colour", "a cloud file is one object already")):
+        if getattr(args, flag):
+            raise MeansendError(f"--{flag.replace('_', '-')}: only with an RGB-D capture "
+                                f"(--depth, --colour; {why})")
+    return scene_from_clouds(args.toy, args.other, pose=args.pose, workspace_radius=radius,
+                             min_points=cfg.segment.min_points)
 
 
 def _predict(args: argparse.Namespace) -> None:
@@ -105,6 +119,8 @@ def _export(args: argparse.Namespace) -> None:
     from meansend.config import load_params
     from meansend.export import export_scene
 
+    if not args.out.strip():
+        raise MeansendError("--out: give the folder to write (an empty path)")
     cfg = load_params(args.params)
     cfg.action(args.action)
     paths = cfg.paths
@@ -113,6 +129,17 @@ def _export(args: argparse.Namespace) -> None:
         frames=f"{paths.render}/{args.action}/frames.parquet",
         points=f"{paths.segment}/{args.action}/points.parquet", action=args.action)
     print(f"wrote {len(written)} files to {args.out}: " + ", ".join(p.name for p in written))
+
+
+def _scene_id(text: str) -> int:
+    """A scene id flag: an integer from 0 up to the largest Parquet's int64 holds."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a scene id (an integer), got {text!r}") from None
+    if not 0 <= value < 2**63:
+        raise argparse.ArgumentTypeError(f"expected a scene id from 0, got {value}")
+    return value
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -132,7 +159,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     view = sub.add_parser("view", help="open an action's recordings, every layer, in the Rerun viewer")
     view.add_argument("action", help="the action's name, e.g. lift")
-    view.add_argument("--scene", type=int, default=None, help="only this sample scene")
+    view.add_argument("--scene", type=_scene_id, default=None, help="only this sample scene")
     view.add_argument("--params", default="params.yaml", help="the params file (for paths)")
     view.add_argument("--rerun-dir", default=None, help="override paths.rerun")
     view.add_argument("--print-command", action="store_true",
@@ -167,7 +194,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     export = sub.add_parser("export", help="write a pipeline scene as PLY, PCD and an RGB-D capture")
     export.add_argument("action", help="the action's name, e.g. lift")
-    export.add_argument("--scene", type=int, required=True, help="the scene id")
+    export.add_argument("--scene", type=_scene_id, required=True, help="the scene id")
     export.add_argument("--out", required=True, help="the folder to write")
     export.add_argument("--params", default="params.yaml", help="the params file (for paths)")
     export.set_defaults(func=_export)

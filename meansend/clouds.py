@@ -28,6 +28,11 @@ class CloudError(MeansendError):
     """A point-cloud or capture file that cannot be read or used; the message names it."""
 
 
+def missing_file(path: Path) -> str:
+    """Why `path`, which is no regular file, cannot be read: a folder, or nothing there."""
+    return "a folder, not a file" if path.is_dir() else "no such file"
+
+
 def read_cloud(path: str | Path) -> np.ndarray:
     """The points (N, 3) float64 of a PLY, PCD or .npy file (unchecked beyond the shape)."""
     path = Path(path)
@@ -35,7 +40,7 @@ def read_cloud(path: str | Path) -> np.ndarray:
         raise CloudError(f"{path}: unknown point-cloud format {path.suffix!r} "
                          f"(known: {', '.join(SUFFIXES)})")
     if not path.is_file():
-        raise CloudError(f"{path}: no such file")
+        raise CloudError(f"{path}: {missing_file(path)}")
     try:
         points = _READERS[path.suffix.lower()](path)
     except CloudError:
@@ -61,7 +66,34 @@ def _read_ply(path: Path) -> np.ndarray:
     vertices = getattr(geometry, "vertices", None)
     if vertices is None:
         raise CloudError(f"{path}: a PLY file without vertices")
-    return np.asarray(vertices)
+    vertices = np.asarray(vertices)
+    # trimesh reads an ASCII body's rows as they come, so a cut or padded file reads as fewer
+    # or more points than its header declares: the header's counts are checked here
+    fmt, elements, rows = _ply_layout(path)
+    if elements.get("vertex", len(vertices)) != len(vertices):
+        raise CloudError(f"{path}: the header declares {elements['vertex']} vertices, the file "
+                         f"holds {len(vertices)} (cut short?)")
+    if fmt == "ascii" and rows != sum(elements.values()):
+        raise CloudError(f"{path}: the header declares {sum(elements.values())} rows of data, "
+                         f"the file holds {rows}")
+    return vertices
+
+
+def _ply_layout(path: Path) -> tuple[str, dict[str, int], int]:
+    """A PLY file's format, element counts (name -> count) and, for ASCII, its data rows."""
+    data = path.read_bytes()
+    end = data.find(b"end_header")
+    header = data[:end].decode("ascii", errors="replace").splitlines() if end >= 0 else []
+    fmt, elements = "", {}
+    for line in header:
+        words = line.split()
+        if len(words) >= 2 and words[0] == "format":
+            fmt = words[1]
+        elif len(words) == 3 and words[0] == "element" and words[2].isdigit():
+            elements[words[1]] = int(words[2])
+    body = data[end:].split(b"\n", 1)[1] if end >= 0 and b"\n" in data[end:] else b""
+    rows = sum(1 for line in body.splitlines() if line.strip()) if fmt == "ascii" else 0
+    return fmt, elements, rows
 
 
 def _read_pcd(path: Path) -> np.ndarray:
@@ -71,7 +103,12 @@ def _read_pcd(path: Path) -> np.ndarray:
     missing = [f for f in "xyz" if f not in cloud.fields]
     if missing:
         raise CloudError(f"{path}: a PCD file without the field {missing[0]!r}")
-    return cloud.numpy(("x", "y", "z"))
+    points = cloud.numpy(("x", "y", "z"))
+    # an ASCII body is read row by row: a cut or padded file holds another count than POINTS
+    if len(points) != cloud.metadata.points:
+        raise CloudError(f"{path}: the header declares POINTS {cloud.metadata.points}, the "
+                         f"file holds {len(points)}")
+    return points
 
 
 def _read_npy(path: Path) -> np.ndarray:
@@ -101,12 +138,17 @@ def write_cloud(path: str | Path, points: np.ndarray) -> None:
             raise CloudError(f"{path}: unknown point-cloud format {path.suffix!r}")
 
 
-def check_cloud(points: np.ndarray, source: str, workspace_radius: float) -> np.ndarray:
-    """`points` (N, 3) if finite, in metres and in the robot's workspace; else CloudError.
+def check_cloud(points: np.ndarray, source: str, workspace_radius: float,
+                min_points: int = 1) -> np.ndarray:
+    """`points` (N, 3) if at least `min_points` (segment's `min_points`: the pipeline drops an
+    object with fewer), finite, in metres and in the robot's workspace; else CloudError.
 
     The workspace is the half disc x >= 0 of `workspace_radius` about the robot's base on
     the table (z = 0), widened by WORKSPACE_MARGIN, with z in Z_RANGE.
     """
+    if len(points) < min_points:
+        raise CloudError(f"{source}: {len(points)} points, fewer than segment.min_points = "
+                         f"{min_points} (the pipeline drops such an object)")
     bad = int(np.count_nonzero(~np.isfinite(points).all(axis=1)))
     if bad:
         raise CloudError(f"{source}: {bad} of {len(points)} points are NaN or infinite")

@@ -42,12 +42,8 @@ def export_scene(scene_id: int, out: str | Path, *, trials: str | Path, frames: 
     from meansend.simulate import TRIALS_SCHEMA
 
     out = Path(out)
+    # every input read and checked before the first write: a failure leaves `out` as it was
     clouds = scene_points(points, scene_id, action=action)
-    written = []
-    for role, cloud in clouds.items():
-        for suffix in CLOUD_FORMATS:
-            write_cloud(out / f"{role}.{suffix}", cloud)
-            written.append(out / f"{role}.{suffix}")
     trial = trial_inputs(read_table(trials, TRIALS_SCHEMA, action=action), str(trials)).get(scene_id)
     if trial is None:
         raise ArtifactError(f"{trials}: no scene {scene_id}")
@@ -56,12 +52,16 @@ def export_scene(scene_id: int, out: str | Path, *, trials: str | Path, frames: 
         check_action(frames, metadata, action)
     camera = camera_from_metadata(metadata, str(frames))
     codec = codec_from_metadata(metadata, str(frames))
-    for frame in iter_frames(str(frames), camera.intrinsics, codec):
-        if frame.scene_id == scene_id:
-            # the whole image: no reading and black outside the windows the Kinect kept
-            image = frame.whole(camera.intrinsics)
-            colours = {role: trial[f"{role}_color"] for role in ROLES}
-            written.extend(write_capture(out, image.depth, image.colour, camera,
-                                         colours).values())
-            return written
-    raise ArtifactError(f"{frames}: no frame of scene {scene_id}")
+    image = next((frame.whole(camera.intrinsics)  # the whole image: black outside the windows
+                  for frame in iter_frames(str(frames), camera.intrinsics, codec)
+                  if frame.scene_id == scene_id), None)
+    if image is None:
+        raise ArtifactError(f"{frames}: no frame of scene {scene_id}")
+    written = []
+    for role, cloud in clouds.items():
+        for suffix in CLOUD_FORMATS:
+            write_cloud(out / f"{role}.{suffix}", cloud)
+            written.append(out / f"{role}.{suffix}")
+    colours = {role: trial[f"{role}_color"] for role in ROLES}
+    written.extend(write_capture(out, image.depth, image.colour, camera, colours).values())
+    return written

@@ -60,16 +60,16 @@ class Scene:
 
 
 def scene_from_clouds(toy: str | Path, other: str | Path, *, workspace_radius: float,
-                      pose: str | Path | None = None) -> Scene:
+                      pose: str | Path | None = None, min_points: int = 1) -> Scene:
     """The scene of two cloud files (PLY, PCD, .npy), in the robot frame or, given `pose` (a
-    camera YAML), in that camera's optical frame."""
+    camera YAML), in that camera's optical frame; each of at least `min_points` points."""
     camera_pose = read_pose(read_camera_yaml(pose), str(pose)) if pose else None
     clouds = {}
     for role, path in (("other", other), ("toy", toy)):
         points = read_cloud(path)
         if camera_pose is not None:
             points = camera_pose.to_robot(points)
-        clouds[role] = check_cloud(points, str(path), workspace_radius)
+        clouds[role] = check_cloud(points, str(path), workspace_radius, min_points)
     return Scene(clouds)
 
 
@@ -178,7 +178,7 @@ def predict_scene(other: np.ndarray, toy: np.ndarray, *, models: str | Path,
     out = {}
     for action in actions:
         folder = Path(models) / action
-        card = read_card(folder)
+        card = read_card(folder, action=action)
         source = folder / CARD
         config = card_featurize(card, source)
         chosen = choose_space(card, action, space, source)

@@ -372,3 +372,46 @@ def test_the_conf_stage_depends_on_conf_and_its_digest_alone():
     assert "outs" not in stage  # nothing can go stale below it: a new digest reruns the check
     assert [name for name, other in _pipeline().items() if "conf_digest" in
             (other.get("do", other).get("params") or [])] == ["conf"]
+
+
+def test_a_damaged_conf_file_or_override_is_one_line(tmp_path):
+    conf = tmp_path / "conf"
+    shutil.copytree(ROOT / "conf", conf)
+    segment = conf / "segment" / "default.yaml"
+    good = segment.read_text()
+    line = len(good.splitlines()) + 1
+    segment.write_text(good + "min_points: [\n")
+    with pytest.raises(ConfigError) as info:
+        compose_params(conf, plugins_path=ROOT)
+    where = re.fullmatch(rf"{re.escape(str(segment))}: not valid YAML at line (\d+)", str(info.value))
+    assert where and int(where[1]) in (line, line + 1), info.value  # where the parser stopped
+    segment.write_bytes(b"\xff\xfe" + good.encode())
+    with pytest.raises(ConfigError) as info:
+        compose_params(conf, plugins_path=ROOT)
+    assert str(info.value) == f"{segment}: not UTF-8 text (byte 0)"
+    with pytest.raises(ConfigError, match="^overrides =1: Config group override must be"):
+        compose_params(ROOT / "conf", ["=1"], plugins_path=ROOT)
+
+
+@pytest.mark.parametrize(("override", "message"), [
+    ("simulate.workspace_radius=nan", "simulate.workspace_radius: expected a finite number, got nan"),
+    ("render.noise.axial.base=inf", "render.noise.axial.base: expected a finite number, got inf"),
+    ("paths.segment=", "paths.segment: must be a path (relative to the repository root), got an "
+                       "empty string"),
+])
+def test_non_finite_numbers_and_empty_paths_are_refused(override, message):
+    with pytest.raises(ConfigError) as info:
+        compose_params(ROOT / "conf", [override], plugins_path=ROOT)
+    assert str(info.value) == message
+
+
+def test_params_check_of_an_empty_file_is_one_line(tmp_path, capsys):
+    from meansend.cli import main
+
+    empty = tmp_path / "params.yaml"
+    empty.write_text("")
+    with pytest.raises(SystemExit) as info:
+        main(["params", "--check", "--conf", str(ROOT / "conf"), "--out", str(empty)])
+    assert info.value.code == 2
+    assert capsys.readouterr().err.strip() == \
+        f"error: {empty}: expected a mapping of params sections (run `meansend params`)"

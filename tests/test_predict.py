@@ -155,6 +155,35 @@ def test_export_refuses_another_actions_file(pipeline, tmp_path, foreign):
         export_scene(scene, tmp_path / "out", action=ACTION, **files)
 
 
+def test_a_failed_export_leaves_the_folder_as_it_was(pipeline, tmp_path):
+    from meansend.export import export_scene
+
+    files = {"trials": pipeline / "data/simulate" / ACTION / "trials.parquet",
+             "frames": pipeline / "data/render" / ACTION / "frames.parquet",
+             "points": pipeline / "data/segment" / ACTION / "points.parquet"}
+    scenes = sorted(set(read_table(files["points"], pa.schema([pa.field(
+        "scene_id", pa.int64(), nullable=False)])).column("scene_id").to_pylist()))
+    out = tmp_path / "out"
+    export_scene(scenes[0], out, action=ACTION, **files)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert len(before) == 10
+    for broken in ({"frames": tmp_path / "missing.parquet"}, {"trials": tmp_path / "missing.parquet"}):
+        with pytest.raises(ArtifactError, match="missing.parquet: no such file"):
+            export_scene(scenes[1], out, action=ACTION, **{**files, **broken})
+        assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+def test_bad_export_and_view_flags_are_one_line_errors(pipeline, capsys):
+    for args, message in (
+            (["export", ACTION, "--scene", str(2**63), "--out", "x"], "expected a scene id from 0"),
+            (["export", ACTION, "--scene", "-1", "--out", "x"], "expected a scene id from 0"),
+            (["view", ACTION, "--scene", "one"], "expected a scene id (an integer), got 'one'")):
+        code, _, err = run_cli(pipeline, *args, capsys=capsys)
+        assert code == 2 and message in err.strip().splitlines()[-1], err
+    code, _, err = run_cli(pipeline, "export", ACTION, "--scene", "0", "--out", "", capsys=capsys)
+    assert (code, err.strip()) == (2, "error: --out: give the folder to write (an empty path)")
+
+
 def test_the_default_space_is_the_cards_best_by_learning_auc(pipeline, capsys):
     card = read_json(pipeline / "models" / ACTION / "card.json")
     out = pipeline / "export-default"
@@ -288,6 +317,28 @@ def test_bad_clouds_are_one_line_errors_naming_the_file(pipeline, capsys, tmp_pa
              "behind.npy": "workspace"}
     (tmp_path / "cloud.txt").write_text("1 2 3\n")
     cases["cloud.txt"] = "unknown point-cloud format"
+    # ASCII files cut short or padded: their readers take the rows that are there
+    rows = "".join(f"{x:.6f} {y:.6f} {z:.6f}\n" for x, y, z in toy)
+    ply = ("ply\nformat ascii 1.0\nelement vertex {n}\nproperty float x\nproperty float y\n"
+           "property float z\nend_header\n")
+    (tmp_path / "cut.ply").write_text(ply.format(n=len(toy) + 5) + rows)
+    (tmp_path / "padded.ply").write_text(ply.format(n=len(toy) - 5) + rows)
+    pcd = ("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH {n}\n"
+           "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {n}\nDATA ascii\n")
+    (tmp_path / "cut.pcd").write_text(pcd.format(n=len(toy) + 5) + rows)
+    (tmp_path / "padded.pcd").write_text(pcd.format(n=len(toy) - 5) + rows)
+    np.save(tmp_path / "few.npy", toy[:7])
+    (tmp_path / "folder.ply").mkdir()
+    cases.update({"cut.ply": f"declares {len(toy) + 5} vertices, the file holds {len(toy)}",
+                  "padded.ply": f"declares {len(toy) - 5} rows of data, the file holds {len(toy)}",
+                  "cut.pcd": f"declares POINTS {len(toy) + 5}, the file holds {len(toy)}",
+                  "padded.pcd": f"declares POINTS {len(toy) - 5}, the file holds {len(toy)}",
+                  "few.npy": "7 points, fewer than segment.min_points = 8",
+                  "folder.ply": "a folder, not a file"})
+    (tmp_path / "whole.ply").write_text(ply.format(n=len(toy)) + rows)  # the same rows, whole
+    code, _, err = run_cli(pipeline, "predict", "--toy", str(tmp_path / "whole.ply"), "--other",
+                           other, "--action", ACTION, capsys=capsys)
+    assert code == 0, err
     for name, message in cases.items():
         line = one_line_error(pipeline, capsys, "--toy", str(tmp_path / name), "--other", other,
                               "--action", ACTION)
@@ -305,7 +356,14 @@ def test_bad_models_actions_and_spaces_are_one_line_errors(pipeline, capsys, tmp
     assert "ground-truth relation" in line
     line = one_line_error(pipeline, capsys, *clouds, "--action", "lift")  # never trained
     assert str(Path("models/lift/card.json")) in line
+    for flag, value in (("--camera", "camera.yaml"), ("--toy-colour", "1,2,3"),
+                        ("--other-colour", "999,0,0")):
+        line = one_line_error(pipeline, capsys, *clouds, flag, value, "--action", ACTION)
+        assert line.startswith(f"error: {flag}: only with an RGB-D capture"), line
     models = tmp_path / "models"
+    shutil.copytree(pipeline / "models" / ACTION, models / "lift")  # pull's models as lift's
+    line = one_line_error(pipeline, capsys, *clouds, "--action", "lift", "--models", str(models))
+    assert line == f"error: {models / 'lift' / 'card.json'}: made for action {ACTION!r}, not 'lift'"
     shutil.copytree(pipeline / "models" / ACTION, models / ACTION)
     card = read_json(models / ACTION / "card.json")
     default = card["default_space"]
@@ -355,6 +413,10 @@ def test_bad_captures_are_one_line_errors(pipeline, capsys, tmp_path):
     fails(f"{tmp_path / 'garbage.png'}: not a readable PNG",
           **{"--colour": str(tmp_path / "garbage.png")})
     fails("fewer than segment.min_points", **{"--toy-colour": "1,2,250"})
+    fails("--pose: only for two clouds", **{"--pose": str(out / "camera.yaml")})
+    np.save(tmp_path / "mm.npy", np.load(out / "depth.npy") * 1000.0)
+    fails(f"{tmp_path / 'mm.npy'}: no depth reading within the camera's near..far (0.8..4 m) "
+          "(millimetres? a .npy depth is in metres)", **{"--depth": str(tmp_path / "mm.npy")})
     fails("--toy-colour: expected an RGB colour", **{"--toy-colour": "red"})
     fails(f"{out / 'colour.png'}: ", **{"--depth": str(out / "colour.png")})
 
@@ -420,7 +482,7 @@ def small_models(tmp_path, tiny_params) -> list[str]:
     folder = tmp_path / "models" / ACTION
     folder.mkdir(parents=True)
     write_json(folder / "card.json", {
-        "card_version": CARD_VERSION, "default_space": "pca",
+        "card_version": CARD_VERSION, "action": ACTION, "default_space": "pca",
         "features": {"schema": features_schema_id(featurize), "featurize": featurize},
         "spaces": {"pca": {"fitted": True, "order": ["pca[0:18]"], "file": "pca.skops"},
                    "relation": {"fitted": True, "order": ["relation[0:4]"],

@@ -64,3 +64,30 @@ def test_print_command_lists_the_files_and_the_layout(tmp_path, capsys):
     # the command runs as printed: every file it names is still there
     for word in shlex.split(command)[1:]:
         assert Path(word).is_file(), f"{word} of the printed command is gone"
+
+
+@pytest.mark.parametrize(("damage", "message"), [
+    ("garbage", "not a Rerun recording"),
+    ("empty", "not a Rerun recording"),
+    ("cut", "not a whole Rerun recording"),
+    ("folder", "cannot read"),
+])
+def test_a_damaged_layer_is_named_not_skipped(tmp_path, damage, message):
+    # rerun's merge and viewer pass over such a file with a line in their log, at most
+    _layers(tmp_path)
+    layer = tmp_path / "segment" / "lift" / "scene-0.rrd"
+    good = layer.read_bytes()
+    if damage == "garbage":
+        layer.write_text("garbage\n")
+    elif damage == "empty":
+        layer.write_bytes(b"")
+    elif damage == "cut":
+        layer.write_bytes(good[: len(good) // 2])
+    else:
+        layer.unlink()
+        layer.mkdir()
+    merged = tmp_path / "lift.rrd"
+    with pytest.raises(MeansendError) as info:
+        open_viewer("lift", scene=0, rerun_dir=str(tmp_path), save=str(merged))
+    assert str(info.value).startswith(f"{layer}: {message}"), info.value
+    assert not merged.exists()

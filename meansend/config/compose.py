@@ -7,6 +7,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from meansend.errors import ConfigError
 
 
@@ -37,7 +39,24 @@ def compose_params(conf_dir: str | Path = "conf", overrides: list[str] | None = 
         if checked is not None:  # the schema's own check (hydra_schema.checked), as it said it
             raise ConfigError(str(checked)) from None
         raise ConfigError(one_line(exc)) from None
+    except (yaml.YAMLError, UnicodeDecodeError):  # Hydra lets a damaged file's error through
+        raise ConfigError(_unreadable_file(conf_dir)) from None
+    except ValueError as exc:  # Hydra's own check of an override's shape, e.g. `=1`
+        raise ConfigError(f"overrides {' '.join(overrides or [])}: {one_line(exc)}") from None
     return OmegaConf.to_yaml(cfg)
+
+
+def _unreadable_file(conf_dir: Path) -> str:
+    """The one line naming the first file under `conf_dir` that is not UTF-8 YAML."""
+    for path in sorted(conf_dir.rglob("*.yaml")):
+        try:
+            yaml.safe_load(path.read_text(encoding="utf-8"))
+        except UnicodeDecodeError as exc:
+            return f"{path}: not UTF-8 text (byte {exc.start})"
+        except yaml.YAMLError as exc:
+            mark = getattr(exc, "problem_mark", None)
+            return f"{path}: not valid YAML" + (f" at line {mark.line + 1}" if mark else "")
+    return f"{conf_dir}: a file Hydra could not read"
 
 
 def key_diff(ours: Any, theirs: Any, names: tuple[str, str], key: str = "") -> list[str]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 from meansend.config.action import ActionConfig
@@ -32,6 +33,11 @@ class PathsConfig:
     reports: str = "reports"
     figures: str = "reports/figures"
     rerun: str = "reports/rerun"
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            require(getattr(self, f.name).strip() != "", f.name,
+                    "must be a path (relative to the repository root), got an empty string")
 
 
 @dataclass

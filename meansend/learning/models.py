@@ -229,19 +229,22 @@ def save_models(directory: str | Path, models: Mapping[str, FinalModel], *, acti
     return card
 
 
-def read_card(directory: str | Path) -> dict[str, Any]:
-    """The card of a model folder; a missing or malformed one is an ArtifactError naming it."""
+def read_card(directory: str | Path, *, action: str | None = None) -> dict[str, Any]:
+    """The card of a model folder (made for `action`, if given); a missing or malformed one,
+    or another action's, is an ArtifactError naming it."""
     path = Path(directory) / CARD
     if not path.is_file():
         raise ArtifactError(f"{path}: no model card (has `train` run for this action?)")
     card = read_json(path)
-    missing = [k for k in ("card_version", "spaces", "features", "default_space")
+    missing = [k for k in ("card_version", "action", "spaces", "features", "default_space")
                if not isinstance(card, dict) or k not in card]
     if missing:
         raise ArtifactError(f"{path}: not a model card (no {missing[0]!r})")
     if card["card_version"] != CARD_VERSION:
         raise ArtifactError(f"{path}: card version {card['card_version']!r}, this meansend "
                             f"reads {CARD_VERSION} (re-run train)")
+    if action is not None and card.get("action") != action:
+        raise ArtifactError(f"{path}: made for action {card.get('action')!r}, not {action!r}")
     spaces = card["spaces"]
     if not isinstance(spaces, dict) or not all(isinstance(e, dict) for e in spaces.values()):
         raise ArtifactError(f"{path}: spaces: expected a mapping of each space to its entry")
@@ -254,7 +257,8 @@ def load_model(path: str | Path) -> Any:
     fitted classifier of the outcomes False and True, is an ArtifactError."""
     path = Path(path)
     if not path.is_file():
-        raise ArtifactError(f"{path}: no such model file (has `train` run for this action?)")
+        raise ArtifactError(f"{path}: " + ("a folder, not a model file" if path.is_dir() else
+                                           "no such model file (has `train` run for this action?)"))
     try:
         untrusted = skops.io.get_untrusted_types(file=path)
     except Exception as exc:  # skops raises zip, JSON and key errors for a damaged file

@@ -8,6 +8,7 @@ share a recording id, so the viewer shows them as one recording. A blueprint lay
 from __future__ import annotations
 
 import logging
+import re
 import shlex
 import shutil
 import subprocess
@@ -20,6 +21,9 @@ from meansend.recording import APPLICATION_ID
 log = logging.getLogger(__name__)
 
 LAYOUT_FILE = "layout.rbl"  # the viewer layout, written beside the stages' folders
+# The stream header every .rrd that rerun-sdk 0.41 writes starts with. `rerun rrd merge` and
+# `rrd verify` pass over a file without it (garbage, an empty file) as holding nothing.
+RRD_MAGIC = b"RRF2"
 
 
 def recording_files(rerun_dir: str | Path, action: str, scene: int | None = None) -> list[Path]:
@@ -31,6 +35,29 @@ def recording_files(rerun_dir: str | Path, action: str, scene: int | None = None
         raise MeansendError(f"{rerun_dir}: no recordings of {which} (run `dvc repro` first; "
                             f"sample scenes are 0 .. rerun.samples-1)")
     return files
+
+
+def check_recordings(files: list[Path], rerun: str) -> None:
+    """A MeansendError naming the first of `files` that is no whole Rerun recording: not one
+    at all (checked here), or cut short (`rerun rrd verify`), which the viewer and `rrd merge`
+    would skip with no more than a line in their log."""
+    for path in files:
+        try:
+            with open(path, "rb") as f:
+                head = f.read(len(RRD_MAGIC))
+        except OSError as exc:
+            raise MeansendError(f"{path}: cannot read ({exc.strerror or exc})") from None
+        if head != RRD_MAGIC:
+            raise MeansendError(f"{path}: not a Rerun recording (run the stage that wrote it again)")
+    result = subprocess.run([rerun, "rrd", "verify", *map(str, files)], check=False,
+                            capture_output=True, text=True)
+    if result.returncode != 0:
+        for line in (result.stdout + result.stderr).splitlines():
+            named = re.match(r'^"(.+?)": (.+)$', line.strip())
+            if named:
+                raise MeansendError(f"{named[1]}: not a whole Rerun recording ({named[2]}; run "
+                                    "the stage that wrote it again)")
+        raise MeansendError(f"rerun rrd verify failed on the recordings of {files[0].parent}")
 
 
 def save_blueprint(path: str | Path) -> Path:
@@ -90,12 +117,15 @@ def open_viewer(action: str, *, scene: int | None = None, rerun_dir: str | None 
         cfg.action(action)
         rerun_dir = cfg.paths.rerun
     files = recording_files(rerun_dir, action, scene)
+    rerun = rerun_executable()
+    if not dry_run:
+        check_recordings(files, rerun)
     # Beside the recordings, not in a temporary folder: the printed command must still run.
     blueprint = save_blueprint(Path(rerun_dir) / LAYOUT_FILE)
     if save is not None:
-        command = [rerun_executable(), "rrd", "merge", *map(str, files), str(blueprint), "-o", save]
+        command = [rerun, "rrd", "merge", *map(str, files), str(blueprint), "-o", save]
     else:
-        command = [rerun_executable(), *map(str, files), str(blueprint)]
+        command = [rerun, *map(str, files), str(blueprint)]
     if dry_run:
         print(shlex.join(command))
         return
