@@ -94,14 +94,24 @@ def _predict(args: argparse.Namespace) -> None:
     import json
 
     from meansend.config import load_params
-    from meansend.predict import check_actions, predict_scene
+    from meansend.predict import check_actions, predict_scene, unfitted_actions
 
     cfg = load_params(args.params)
     actions = check_actions(args.action, list(cfg.actions))
+    models = args.models or cfg.paths.models
+    if not args.action and args.space is None:
+        # every action by default: one that `train` could fit nothing for is left out, with
+        # its reason (named with --action, it is an error)
+        unfitted = unfitted_actions(models, actions)
+        for action, reason in unfitted.items():
+            print(f"note: {action}: no model to predict with ({reason}), left out", file=sys.stderr)
+        actions = [a for a in actions if a not in unfitted]
+        if not actions:
+            raise MeansendError(f"{models}: no action has a model to predict with (see the "
+                                "notes above)")
     scene = _scene(args, cfg)
-    predictions = predict_scene(scene.clouds["other"], scene.clouds["toy"],
-                                models=args.models or cfg.paths.models, actions=actions,
-                                space=args.space)
+    predictions = predict_scene(scene.clouds["other"], scene.clouds["toy"], models=models,
+                                actions=actions, space=args.space)
     if args.rerun:
         from meansend.recording.novel import log_novel_scene
 

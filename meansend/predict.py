@@ -203,6 +203,23 @@ def predict_scene(other: np.ndarray, toy: np.ndarray, *, models: str | Path,
     return out
 
 
+def unfitted_actions(models: str | Path, actions: Sequence[str]) -> dict[str, str]:
+    """action -> why it has no model to predict with (its card's `default_space` is null: too
+    few balanced scenes of both outcomes), among `actions`; a card that cannot be read is
+    left to `predict_scene` to refuse."""
+    out = {}
+    for action in actions:
+        try:
+            card = read_card(Path(models) / action, action=action)
+        except ArtifactError:
+            continue
+        if card["default_space"] is None:
+            reasons = {e.get("reason") for e in card["spaces"].values() if not e.get("fitted")}
+            out[action] = "; ".join(sorted(r for r in reasons if isinstance(r, str))) or \
+                "no space was fitted"
+    return out
+
+
 def check_actions(names: Sequence[str] | None, known: Sequence[str]) -> list[str]:
     """The actions to predict: `names` (each known), or every known action in order."""
     if not names:

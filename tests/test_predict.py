@@ -501,6 +501,29 @@ def test_the_small_models_folder_predicts(small_models, tmp_path, capsys):
     assert json.loads(printed)[ACTION]["space"] == "pca"
 
 
+def test_by_default_an_action_with_no_fitted_model_is_left_out_with_its_reason(
+        small_models, tmp_path, capsys, tiny_params):
+    models = tmp_path / "models"
+    actions = list(yaml.safe_load(tiny_params.read_text())["actions"])
+    for action in actions:  # pull's models serve every action here; lift has none
+        if action != ACTION:
+            shutil.copytree(models / ACTION, models / action)
+            card = read_json(models / action / "card.json")
+            write_json(models / action / "card.json", dict(card, action=action))
+    card = read_json(models / "lift" / "card.json")
+    write_json(models / "lift" / "card.json", dict(card, default_space=None, spaces={
+        "pca": {"fitted": False, "reason": "too few balanced scenes of both outcomes to fit a "
+                                           "model"}}))
+    flags = [f for f in small_models if f != ACTION and f != "--action"]
+    code, printed, err = run_cli(tmp_path, "predict", *flags, "--json", capsys=capsys)
+    assert code == 0, err
+    assert list(json.loads(printed)) == [a for a in actions if a != "lift"]
+    assert err.strip() == ("note: lift: no model to predict with (too few balanced scenes of both "
+                           "outcomes to fit a model), left out")
+    code, _, err = run_cli(tmp_path, "predict", *flags, "--action", "lift", capsys=capsys)
+    assert code == 2 and "lift has no fitted model" in err, err  # named, it is an error
+
+
 def test_a_card_that_is_not_utf8_is_a_one_line_error(small_models, tmp_path, capsys):
     card = tmp_path / "models" / ACTION / "card.json"
     card.write_bytes(b'{"card_version": 1, "default_space": "\xff\xfe"}')
