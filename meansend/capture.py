@@ -29,6 +29,7 @@ from meansend.sensor.camera import Camera, CameraPose, Intrinsics, backproject
 from meansend.sensor.frames import LABELS, ROLES
 
 INTRINSIC_KEYS = ("width", "height", "fx", "fy", "cx", "cy")
+MAX_FIELD_OF_VIEW = 170.0  # degrees: a pinhole camera's, whose focal length is in pixels
 MILLIMETRES = 1000.0
 
 
@@ -99,10 +100,16 @@ def read_camera(path: str | Path) -> Camera:
     for key in ("width", "height"):
         if values[key] != int(values[key]) or values[key] < 1:
             raise CloudError(f"{source}: intrinsics.{key}: expected a positive whole number")
-    for key in ("fx", "fy"):  # back-projection divides by them
+    for key, size in (("fx", "width"), ("fy", "height")):  # back-projection divides by them
         if values[key] <= 0:
             raise CloudError(f"{source}: intrinsics.{key}: expected a positive focal length in "
                              f"pixels, got {values[key]:g}")
+        fov = math.degrees(2 * math.atan(values[size] / (2 * values[key])))
+        if fov > MAX_FIELD_OF_VIEW:  # no pinhole camera: millimetres, or metres?
+            raise CloudError(f"{source}: intrinsics.{key}: {values[key]:g} gives a field of view "
+                             f"of {fov:.1f} degrees across the {values[size]:g} pixels of the "
+                             f"{size} (over {MAX_FIELD_OF_VIEW:g}): expected a focal length in "
+                             "pixels")
     near = _number(k, "near", source, "intrinsics") if "near" in k else 0.0
     far = _number(k, "far", source, "intrinsics") if "far" in k else math.inf
     if near < 0:

@@ -99,9 +99,9 @@ def _predict(args: argparse.Namespace) -> None:
     cfg = load_params(args.params)
     actions = check_actions(args.action, list(cfg.actions))
     models = args.models or cfg.paths.models
-    if not args.action and args.space is None:
-        # every action by default: one that `train` could fit nothing for is left out, with
-        # its reason (named with --action, it is an error)
+    if not args.action:
+        # every action by default: one that `train` could fit nothing for (in no space) is
+        # left out, with its reason (named with --action, it is an error)
         unfitted = unfitted_actions(models, actions)
         for action, reason in unfitted.items():
             print(f"note: {action}: no model to predict with ({reason}), left out", file=sys.stderr)

@@ -383,8 +383,18 @@ def test_a_damaged_conf_file_or_override_is_one_line(tmp_path):
     segment.write_text(good + "min_points: [\n")
     with pytest.raises(ConfigError) as info:
         compose_params(conf, plugins_path=ROOT)
-    where = re.fullmatch(rf"{re.escape(str(segment))}: not valid YAML at line (\d+)", str(info.value))
+    where = re.fullmatch(rf"{re.escape(str(segment))}: not valid YAML at line (\d+) \(.+\)",
+                         str(info.value))
     assert where and int(where[1]) in (line, line + 1), info.value  # where the parser stopped
+    (conf / ".#config.yaml").symlink_to("user@host.1:1")  # an editor's lock: left out
+    config = conf / "config.yaml"
+    config.write_text(config.read_text() + "seed: 1\nseed: 2\n")
+    segment.write_text(good)
+    with pytest.raises(ConfigError) as info:
+        compose_params(conf, plugins_path=ROOT)
+    assert re.fullmatch(rf"{re.escape(str(config))}: not valid YAML at line \d+ \(found duplicate "
+                        r"key seed\)", str(info.value)), info.value
+    config.write_text(config.read_text().replace("seed: 1\nseed: 2\n", ""))
     segment.write_bytes(b"\xff\xfe" + good.encode())
     with pytest.raises(ConfigError) as info:
         compose_params(conf, plugins_path=ROOT)

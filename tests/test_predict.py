@@ -520,6 +520,9 @@ def test_by_default_an_action_with_no_fitted_model_is_left_out_with_its_reason(
     assert list(json.loads(printed)) == [a for a in actions if a != "lift"]
     assert err.strip() == ("note: lift: no model to predict with (too few balanced scenes of both "
                            "outcomes to fit a model), left out")
+    code, printed, err = run_cli(tmp_path, "predict", *flags, "--space", "pca", "--json",
+                                 capsys=capsys)  # a forced space: in no space has lift a model
+    assert code == 0 and "lift" not in json.loads(printed) and "note: lift" in err, err
     code, _, err = run_cli(tmp_path, "predict", *flags, "--action", "lift", capsys=capsys)
     assert code == 2 and "lift has no fitted model" in err, err  # named, it is an error
 
@@ -592,6 +595,8 @@ def test_a_cloud_of_non_real_numbers_is_a_one_line_error(small_models, tmp_path,
     ("fx", 0, "expected a positive focal length"),
     ("fy", 0.0, "expected a positive focal length"),
     ("fx", -145.0, "expected a positive focal length"),
+    ("fx", 1e-300, "1e-300 gives a field of view of 180.0 degrees across the 4 pixels of the width"),
+    ("fy", 0.1, "0.1 gives a field of view of 172.4 degrees across the 3 pixels of the height"),
     ("fy", float("nan"), "expected a finite number"),
     ("cx", float("inf"), "expected a finite number"),
     ("cy", "middle", "expected a finite number"),

@@ -163,9 +163,12 @@ def test_an_interrupted_stage_says_so_in_one_line_and_leaves_nothing_behind(tmp_
 
     (tmp_path / "slow_stage.py").write_text(SLOW_SCRIPT)
     (tmp_path / "out.txt").write_text("previous")
+    # Ctrl-C as a terminal's foreground job gets it: a test runner started in the background
+    # (nohup, `cmd &` without job control) ignores SIGINT, and so would the stage it starts
     stage = subprocess.Popen([sys.executable, "slow_stage.py", "--workers", "2"], cwd=tmp_path,
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                             start_new_session=True)
+                             start_new_session=True,
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 60
     while len(list(tmp_path.glob("worker-*"))) < 2 and time.monotonic() < deadline:
         time.sleep(0.05)

@@ -70,6 +70,7 @@ def test_print_command_lists_the_files_and_the_layout(tmp_path, capsys):
     ("garbage", "not a Rerun recording"),
     ("empty", "not a Rerun recording"),
     ("cut", "not a whole Rerun recording"),
+    ("header only", "not a whole Rerun recording"),
     ("folder", "cannot read"),
 ])
 def test_a_damaged_layer_is_named_not_skipped(tmp_path, damage, message):
@@ -83,6 +84,8 @@ def test_a_damaged_layer_is_named_not_skipped(tmp_path, damage, message):
         layer.write_bytes(b"")
     elif damage == "cut":
         layer.write_bytes(good[: len(good) // 2])
+    elif damage == "header only":  # rrd verify alone says "0 files verified without error"
+        layer.write_bytes(good[:40])
     else:
         layer.unlink()
         layer.mkdir()

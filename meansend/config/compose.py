@@ -39,24 +39,33 @@ def compose_params(conf_dir: str | Path = "conf", overrides: list[str] | None = 
         if checked is not None:  # the schema's own check (hydra_schema.checked), as it said it
             raise ConfigError(str(checked)) from None
         raise ConfigError(one_line(exc)) from None
-    except (yaml.YAMLError, UnicodeDecodeError):  # Hydra lets a damaged file's error through
-        raise ConfigError(_unreadable_file(conf_dir)) from None
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:  # Hydra lets these through
+        raise ConfigError(_unreadable_file(conf_dir) or one_line(exc)) from None
     except ValueError as exc:  # Hydra's own check of an override's shape, e.g. `=1`
         raise ConfigError(f"overrides {' '.join(overrides or [])}: {one_line(exc)}") from None
     return OmegaConf.to_yaml(cfg)
 
 
-def _unreadable_file(conf_dir: Path) -> str:
-    """The one line naming the first file under `conf_dir` that is not UTF-8 YAML."""
+def _unreadable_file(conf_dir: Path) -> str | None:
+    """The one line naming the first file under `conf_dir` (hidden ones, an editor's lock or
+    swap files, left out, as Hydra does) that OmegaConf's YAML loader refuses, if any."""
+    from omegaconf._utils import get_yaml_loader  # OmegaConf's: duplicate keys are errors
+
     for path in sorted(conf_dir.rglob("*.yaml")):
+        if any(part.startswith(".") for part in path.relative_to(conf_dir).parts):
+            continue
         try:
-            yaml.safe_load(path.read_text(encoding="utf-8"))
+            yaml.load(path.read_text(encoding="utf-8"), Loader=get_yaml_loader())
         except UnicodeDecodeError as exc:
             return f"{path}: not UTF-8 text (byte {exc.start})"
         except yaml.YAMLError as exc:
             mark = getattr(exc, "problem_mark", None)
-            return f"{path}: not valid YAML" + (f" at line {mark.line + 1}" if mark else "")
-    return f"{conf_dir}: a file Hydra could not read"
+            problem = getattr(exc, "problem", None)
+            return (f"{path}: not valid YAML" + (f" at line {mark.line + 1}" if mark else "")
+                    + (f" ({problem})" if problem else ""))
+        except OSError as exc:
+            return f"{path}: cannot read ({exc.strerror or exc})"
+    return None
 
 
 def key_diff(ours: Any, theirs: Any, names: tuple[str, str], key: str = "") -> list[str]:

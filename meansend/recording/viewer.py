@@ -49,15 +49,28 @@ def check_recordings(files: list[Path], rerun: str) -> None:
             raise MeansendError(f"{path}: cannot read ({exc.strerror or exc})") from None
         if head != RRD_MAGIC:
             raise MeansendError(f"{path}: not a Rerun recording (run the stage that wrote it again)")
-    result = subprocess.run([rerun, "rrd", "verify", *map(str, files)], check=False,
-                            capture_output=True, text=True)
-    if result.returncode != 0:
-        for line in (result.stdout + result.stderr).splitlines():
-            named = re.match(r'^"(.+?)": (.+)$', line.strip())
-            if named:
-                raise MeansendError(f"{named[1]}: not a whole Rerun recording ({named[2]}; run "
-                                    "the stage that wrote it again)")
-        raise MeansendError(f"rerun rrd verify failed on the recordings of {files[0].parent}")
+    result = _verify(rerun, files)
+    verified = re.search(r"(\d+) files? verified", result.stdout + result.stderr)
+    if result.returncode == 0 and verified and int(verified[1]) == len(files):
+        return
+    for line in (result.stdout + result.stderr).splitlines():
+        named = re.match(r'^"(.+?)": (.+)$', line.strip())
+        if named:
+            raise MeansendError(f"{named[1]}: not a whole Rerun recording ({named[2]}; run the "
+                                "stage that wrote it again)")
+    # verify passes over a file cut inside its header as holding nothing: find it alone
+    for path in files:
+        alone = _verify(rerun, [path])
+        if alone.returncode != 0 or "1 file verified" not in alone.stdout + alone.stderr:
+            raise MeansendError(f"{path}: not a whole Rerun recording (cut short; run the stage "
+                                "that wrote it again)")
+    last = (result.stdout + result.stderr).strip().splitlines()[-1:]
+    raise MeansendError(f"rerun rrd verify: {' '.join(last) or 'failed'} ({len(files)} recordings)")
+
+
+def _verify(rerun: str, files: list[Path]) -> subprocess.CompletedProcess:
+    return subprocess.run([rerun, "rrd", "verify", *map(str, files)], check=False,
+                          capture_output=True, text=True)
 
 
 def save_blueprint(path: str | Path) -> Path:
