@@ -9,7 +9,6 @@ from pathlib import Path
 
 from meansend.artifacts import read_table, write_json, write_text
 from meansend.config import load_params, stamp_params
-from meansend.errors import ConfigError
 from meansend.learning.correlate import phi_csv, relation_phi
 from meansend.learning.figures import relations_figure
 from meansend.learning.models import PREDICTIONS_SCHEMA
@@ -22,9 +21,7 @@ log = logging.getLogger("correlate")
 
 def main(args: argparse.Namespace) -> None:
     cfg = load_params(args.params)
-    space, threshold = cfg.correlate.space, cfg.correlate.threshold
-    if space not in cfg.train.spaces:
-        raise ConfigError(f"correlate.space: {space!r} is not one of train.spaces")
+    space, threshold = cfg.correlate.space, cfg.correlate.threshold  # a space of train.spaces
     actions = args.actions or list(cfg.actions)
     table = {}
     for action in actions:

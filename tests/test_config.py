@@ -415,6 +415,32 @@ def test_non_finite_numbers_and_empty_paths_are_refused(override, message):
     assert str(info.value) == message
 
 
+@pytest.mark.parametrize(("overrides", "message"), [
+    (["render.light.direction=[0.0,0.0,0.0]"], "render.light.direction: must not be the zero vector"),
+    (["render.light.ambient=0.7"], "render.light.diffuse: ambient + diffuse must be <= 1, got 0.7 + 0.4"),
+    (["render.light.specular=0.2"], "render.light.specular: must be 0, got 0.2"),
+    (["render.noise.quantisation.subpixel=50.0"], "render.noise.quantisation.subpixel: too large: "
+                                                  "the disparity at camera.far=4.0 is less than one step"),
+])
+def test_lighting_and_quantisation_that_would_leave_no_object_pixels_are_refused(overrides, message):
+    # each rendered every object's pixels black, saturated or without depth: segment dropped
+    # every scene, or a fraction, and no stage failed
+    with pytest.raises(ConfigError) as info:
+        compose_params(ROOT / "conf", overrides, plugins_path=ROOT)
+    assert str(info.value).startswith(message)
+    compose_params(ROOT / "conf", ["render.light.ambient=0.7", "render.light.diffuse=0.3"],
+                   plugins_path=ROOT)
+
+
+def test_correlate_space_must_be_one_of_the_trained_spaces():
+    # refused when composed, not by correlate after every action has trained
+    with pytest.raises(ConfigError) as info:
+        compose_params(ROOT / "conf", ["train.spaces=[pca,2d]"], plugins_path=ROOT)
+    assert str(info.value) == "correlate.space: '1d' is not one of train.spaces (pca, 2d)"
+    compose_params(ROOT / "conf", ["train.spaces=[pca,2d]", "correlate.space=2d"],
+                   plugins_path=ROOT)
+
+
 def test_params_check_of_an_empty_file_is_one_line(tmp_path, capsys):
     from meansend.cli import main
 

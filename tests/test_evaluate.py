@@ -236,3 +236,21 @@ def test_evaluate_names_a_missing_curve_file(tmp_path, tiny_params, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error: ") and \
         "pull/curve_predictions.parquet" in err[0], err
+
+
+def test_figures_draw_an_interval_that_does_not_hold_its_value(tmp_path):
+    # a percentile interval of a narrow evaluate.ci can lie beside the mean; error bars
+    # measured from the mean would be negative, which matplotlib refuses
+    from meansend.learning.evaluate import CurvePoint
+    from meansend.learning.figures import learning_curves_figure, unseen_figure
+
+    points = [CurvePoint(10, 0.70, 0.66, 0.75, {}, 4), CurvePoint(40, 0.79, 0.80, 0.82, {}, 4)]
+    learning_curves_figure({"lift": {"pca": points, "1d": points[:1]}}, tmp_path / "c.png", 0.01)
+    seen = {"lift": {"pca": {"accuracy": 0.5, "accuracy_ci95": [0.55, 0.6], "n_test": 9},
+                     "1d": {"accuracy": 0.7, "accuracy_ci95": [0.6, 0.8], "n_test": 9}}}
+    unseen = {"lift": {"pca": {"accuracy": 0.4, "accuracy_ci95": [0.2, 0.3], "n_test": 5},
+                       "1d": {"accuracy": 0.6, "accuracy_ci95": [math.nan, math.nan],
+                              "n_test": 5}}}
+    unseen_figure(seen, unseen, tmp_path / "u.png", 0.01)
+    for name in ("c.png", "u.png"):
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

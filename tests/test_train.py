@@ -92,6 +92,38 @@ def test_learning_curves_do_not_depend_on_the_number_of_workers():
     assert all(0 <= r.scores["accuracy"] <= 1 and 0 <= r.scores["brier"] <= 1 for r in one)
 
 
+@pytest.mark.parametrize("workers", [1, 2])
+def test_an_estimator_that_cannot_fit_a_training_set_is_a_config_error(workers):
+    # check_estimator's 20 scenes pass: a neighbour count above a curve's 10 scenes fails
+    # only at its fits, in the workers (a traceback before)
+    knn = {"_target_": "sklearn.neighbors.KNeighborsClassifier", "n_neighbors": 15}
+    check_estimator(knn)
+    data = curve_data()
+    fits = plan_fits(data.pool_label, ["pca", "1d"], action="lift", seed=0, min_size=10,
+                     max_size=3000, sizes=2, repeats=FITS_PER_WORKER)
+    with pytest.raises(ConfigError, match=r"^train\.estimator: 'sklearn\.neighbors\."
+                                          r"KNeighborsClassifier' failed on 10 training scenes "
+                                          r"of space 'pca' \(learning curve, repeat 0\): "
+                                          r"Expected n_neighbors <= n_samples_fit"):
+        learning_curves(data, fits, knn, workers=workers)
+
+
+def test_a_final_model_the_estimator_cannot_fit_is_a_config_error():
+    from meansend.config.learning import TrainConfig
+    from meansend.learning.models import fit_final
+
+    features = features_from_table(synthetic_features("lift", 40))
+    pool = np.arange(12)
+    train = TrainConfig(spaces=["pca"], estimator={
+        "_target_": "sklearn.neighbors.KNeighborsClassifier", "n_neighbors": 15})
+    assert features.success[pool].any() and not features.success[pool].all()
+    with pytest.raises(ConfigError, match=r"^train\.estimator: 'sklearn\.neighbors\."
+                                          r"KNeighborsClassifier' failed on the 12 scenes of "
+                                          r"the training pool, space 'pca' \(final model\): "
+                                          r"Expected n_neighbors <= n_samples_fit"):
+        fit_final(features, pool, train, action="lift", seed=0)
+
+
 def test_the_estimator_comes_from_config_with_its_random_state():
     forest = build_estimator(FOREST, 7)
     assert forest.random_state == 7 and forest.n_estimators == 5

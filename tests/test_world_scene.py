@@ -77,6 +77,24 @@ def test_bad_near_params_name_their_key(data, key) -> None:
                      "actions.pull")
 
 
+def test_inside_is_refused_for_a_partner_without_containers() -> None:
+    from meansend.config import to_dataclass
+    from meansend.config.action import CONTAINER_PARTNERS, PARTNERS
+    from meansend.errors import ConfigError
+    from meansend.world.objects import CATEGORIES
+
+    # the config's list of partners with containers is the catalogue's
+    assert set(CONTAINER_PARTNERS) == {p for p in PARTNERS
+                                       if any(OBJECTS[n].container for n in CATEGORIES[p])}
+    for action, partner in (("unobstruct", "obstacle"), ("rake-pull", "rake")):
+        with pytest.raises(ConfigError, match=f"^actions.{action}.placement.inside: must be 0 "
+                                              f"for partner '{partner}'"):
+            to_dataclass(ACTION_SCHEMAS[action], {"program": ACTION_SCHEMAS[action]().program,
+                                                  "placement": {"inside": 0.2}},
+                         f"actions.{action}")
+    assert layouts("pull", 3, inside=1.0, beside=0.0)  # a base can hold the toy
+
+
 def test_ontop_toys_are_dropped_within_the_spread_of_the_room_on_top() -> None:
     for spread in (0.0, 0.9):
         for layout in layouts("pull", 60, ontop=1.0, beside=0.0, spread=spread):

@@ -14,6 +14,9 @@ from typing import Any
 from meansend.config.checks import fraction, non_negative, positive, require
 
 PARTNERS = ("base", "obstacle", "rake")
+# the partner categories that hold a container, so that a toy can be placed `inside` one
+# (meansend.world.objects; a test keeps the two in step)
+CONTAINER_PARTNERS = ("base",)
 HEAD_SIDES = ("far", "near")
 
 
@@ -77,6 +80,9 @@ class ActionConfig:
                 f"must not be 'rake' for program {self.program!r}: only the rake programs hold one")
         require(not rake or self.partner == "rake", "partner",
                 f"must be 'rake' for program {self.program!r}, got {self.partner!r}")
+        require(self.placement.inside == 0 or self.partner in CONTAINER_PARTNERS,
+                "placement.inside", f"must be 0 for partner {self.partner!r}, which has no "
+                f"container (only {', '.join(CONTAINER_PARTNERS)} has)")
         require(self.wait_steps >= 0, "wait_steps", f"must be >= 0, got {self.wait_steps}")
         require(self.trials is None or self.trials >= 1, "trials",
                 f"must be >= 1 (or null: simulate.trials), got {self.trials}")

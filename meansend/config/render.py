@@ -160,9 +160,17 @@ class LightConfig:
 
     def __post_init__(self) -> None:
         require(len(self.direction) == 3, "direction", "must have 3 values")
+        # a zero direction lights nothing: every object renders black and segments to nothing
+        require(any(v != 0 for v in self.direction), "direction", "must not be the zero vector")
         fraction(self.ambient, "ambient")
         fraction(self.diffuse, "diffuse")
         fraction(self.specular, "specular")
+        require(self.ambient + self.diffuse <= 1 + 1e-9, "diffuse",
+                f"ambient + diffuse must be <= 1, got {self.ambient} + {self.diffuse}: brighter "
+                "surfaces saturate, and segmentation reads colours as scaled palette colours")
+        require(self.specular == 0, "specular",
+                f"must be 0, got {self.specular}: a highlight is not a scaled palette colour, "
+                "which segmentation relies on")
 
 
 @dataclass
@@ -212,3 +220,8 @@ class RenderConfig:
         # frames.parquet stores quantised depth as its disparity level, a uint16
         require(self.camera.focal_px * q.baseline / (self.camera.near * q.subpixel) < 65535,
                 "noise.quantisation.subpixel", "too small: disparity levels past uint16")
+        # level 0 is no depth: the disparity at far must hold at least one step
+        require(self.camera.focal_px * q.baseline / (self.camera.far * q.subpixel) >= 1,
+                "noise.quantisation.subpixel",
+                f"too large: the disparity at camera.far={self.camera.far} is less than one "
+                "step, so depth there rounds to level 0 (no depth)")

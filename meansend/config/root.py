@@ -70,6 +70,10 @@ class Config:
     def __post_init__(self) -> None:
         non_negative(self.seed, "seed")
         require(bool(self.actions), "actions", "at least one action must be configured")
+        # checked here, not in correlate: the pipeline would train every action first
+        require(self.correlate.space in self.train.spaces, "correlate.space",
+                f"{self.correlate.space!r} is not one of train.spaces "
+                f"({', '.join(self.train.spaces)})")
 
     def action(self, name: str) -> ActionConfig:
         """The config of action `name`; an unknown name is a ConfigError listing the known ones."""

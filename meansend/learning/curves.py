@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from meansend.learning.estimators import build_estimator
+from meansend.learning.estimators import build_estimator, refusals
 from meansend.learning.metrics import SCORES, score
 from meansend.learning.seeds import learning_rng
 from meansend.parallel import map_chunks, pool_size
@@ -144,11 +144,13 @@ def _fit_chunk(fits: list[Fit], data: CurveData, estimator: dict[str, Any]) -> l
     results = []
     for fit in fits:
         model = build_estimator(estimator, fit.random_state)
-        model.fit(data.pool[fit.space][fit.rows], data.pool_label[fit.rows])
-        probability = probability_of_success(model, data.test[fit.space])
-        unseen = None
-        if fit.final and data.unseen is not None and len(data.unseen_label):
-            unseen = probability_of_success(model, data.unseen[fit.space])
+        with refusals(estimator, f"{fit.n_train} training scenes of space {fit.space!r} "
+                                 f"(learning curve, repeat {fit.repeat})"):
+            model.fit(data.pool[fit.space][fit.rows], data.pool_label[fit.rows])
+            probability = probability_of_success(model, data.test[fit.space])
+            unseen = None
+            if fit.final and data.unseen is not None and len(data.unseen_label):
+                unseen = probability_of_success(model, data.unseen[fit.space])
         results.append(FitResult(fit.space, fit.n_train, fit.repeat,
                                  score(data.test_label, probability), probability, unseen))
     return results

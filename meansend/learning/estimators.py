@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import re
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from typing import Any
 
 from sklearn.base import ClassifierMixin, is_classifier
@@ -37,6 +38,19 @@ def build_estimator(config: Mapping[str, Any], random_state: int) -> ClassifierM
     seeds = {name: random_state for name in estimator.get_params(deep=True)
              if name == "random_state" or name.endswith("__random_state")}
     return estimator.set_params(**seeds)
+
+
+@contextlib.contextmanager
+def refusals(config: Mapping[str, Any], what: str) -> Iterator[None]:
+    """A ValueError of scikit-learn's while fitting or predicting with the classifier of
+    `config` becomes a ConfigError naming `train.estimator` and `what` (the scenes it was
+    given): a setting that holds for the 20 scenes of `check_estimator` can fail on a
+    training set, as `n_neighbors: 5` on a learning curve's 2 scenes."""
+    try:
+        yield
+    except ValueError as exc:
+        reason = " ".join(str(exc).split())
+        raise ConfigError(f"{KEY}: {config.get('_target_')!r} failed on {what}: {reason}") from None
 
 
 def check_estimator(config: Mapping[str, Any]) -> None:

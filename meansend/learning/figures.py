@@ -42,6 +42,24 @@ def _pyplot():
     return plt
 
 
+def _point_and_interval(ax, x: float, value: float, interval: tuple[float, float] | None,
+                        **style) -> None:
+    """`value` at `x` with a bar over `interval` (low, high), in matplotlib's error-bar style.
+
+    A percentile bootstrap interval need not hold the value it is drawn with (a narrow
+    `evaluate.ci`, a skewed resampling), and error bars, measured from the value, cannot
+    reach past it: such an interval is drawn about its own middle, the value as a point."""
+    if interval is None or interval[0] <= value <= interval[1]:
+        err = None if interval is None else [[value - interval[0]], [interval[1] - value]]
+        ax.errorbar(x, value, yerr=err, **style)
+        return
+    low, high = interval
+    bar = {k: v for k, v in style.items() if k not in ("fmt", "label", "markerfacecolor",
+                                                       "markersize")}
+    ax.errorbar(x, (low + high) / 2, yerr=(high - low) / 2, **{**bar, "fmt": "none"})
+    ax.errorbar(x, value, **style)
+
+
 def _save(fig, path: str | Path) -> None:
     buffer = io.BytesIO()
     # no timestamps or software tags in the PNG, so equal inputs give equal bytes
@@ -73,9 +91,9 @@ def learning_curves_figure(curves: dict[str, dict[str, list[CurvePoint]]], path:
             if math.isfinite(last.low):
                 # nine overlapping bands read as one grey smear: the interval is drawn at
                 # the largest size only, each space's bar a little to the right of the last
-                ax.errorbar(last.n_train * 1.04 ** (i + 1), last.accuracy,
-                            yerr=[[last.accuracy - last.low], [last.high - last.accuracy]],
-                            color=colour, linewidth=0.9, capsize=1.5, fmt="o", markersize=2)
+                _point_and_interval(ax, last.n_train * 1.04 ** (i + 1), last.accuracy,
+                                    (last.low, last.high), color=colour, linewidth=0.9,
+                                    capsize=1.5, fmt="o", markersize=2)
             drawn = True
         ax.axhline(0.5, color="black", linewidth=0.6, linestyle=":")
         ax.set_xscale("log")
@@ -197,11 +215,10 @@ def unseen_figure(seen: dict[str, dict[str, dict]], unseen: dict[str, dict[str, 
                 if not m or not math.isfinite(m["accuracy"]):
                     continue
                 low, high = m["accuracy_ci95"]
-                err = [[m["accuracy"] - low], [high - m["accuracy"]]] if math.isfinite(low) \
-                    else None
-                ax.errorbar(i + offset, m["accuracy"], yerr=err, fmt="o", color=colour,
-                            markerfacecolor=face, markersize=4, capsize=2, linewidth=1,
-                            label=label if i == 0 else None)
+                _point_and_interval(ax, i + offset, m["accuracy"],
+                                    (low, high) if math.isfinite(low) else None, fmt="o",
+                                    color=colour, markerfacecolor=face, markersize=4, capsize=2,
+                                    linewidth=1, label=label if i == 0 else None)
         ax.axhline(0.5, color="black", linewidth=0.6, linestyle=":")
         ax.set_xticks(range(len(spaces)), spaces, rotation=60, fontsize=7)
         ax.set_ylim(0.0, 1.02)

@@ -30,7 +30,7 @@ from meansend.config.learning import TrainConfig
 from meansend.errors import ArtifactError
 from meansend.learning.calibration import calibrate, calibration_scores, fit_calibrated
 from meansend.learning.curves import FitResult, probability_of_success, stratified_subset
-from meansend.learning.estimators import build_estimator
+from meansend.learning.estimators import build_estimator, refusals
 from meansend.learning.metrics import learning_auc
 from meansend.learning.seeds import learning_rng
 from meansend.learning.spaces import ORACLE, FeatureSet
@@ -113,17 +113,19 @@ def fit_final(features: FeatureSet, pool_rows: np.ndarray, train: TrainConfig, *
     for space in train.spaces:
         x = features.matrix(space, pool_rows)
         estimator = build_estimator(train.estimator, random_state)
-        if plan["method"] == "none":
-            raw = model = estimator.fit(x, label)
-            n_fit, n_cal = len(label), 0
-        elif plan["folds"]:
-            model, raw = fit_calibrated(estimator, x, label, plan["method"], plan["folds"])
-            n_fit, n_cal = len(label), len(label)  # every scene's out-of-fold vote
-        else:
-            fit, cal = plan["split"]
-            raw = estimator.fit(x[fit], label[fit])
-            model = calibrate(raw, x[cal], label[cal], plan["method"])
-            n_fit, n_cal = len(fit), len(cal)
+        with refusals(train.estimator, f"the {len(label)} scenes of the training pool, space "
+                                       f"{space!r} (final model)"):
+            if plan["method"] == "none":
+                raw = model = estimator.fit(x, label)
+                n_fit, n_cal = len(label), 0
+            elif plan["folds"]:
+                model, raw = fit_calibrated(estimator, x, label, plan["method"], plan["folds"])
+                n_fit, n_cal = len(label), len(label)  # every scene's out-of-fold vote
+            else:
+                fit, cal = plan["split"]
+                raw = estimator.fit(x[fit], label[fit])
+                model = calibrate(raw, x[cal], label[cal], plan["method"])
+                n_fit, n_cal = len(fit), len(cal)
         models[space] = FinalModel(model, raw, {"method": plan["method"], "folds": plan["folds"],
                                                 "n_fit": n_fit, "n_calibration": n_cal},
                                    skops_bytes(model))
