@@ -4,7 +4,8 @@ The paper's simple method (docs/SPEC.md section 6): each object has a colour of 
 so a pixel belongs to a role when its colour is nearest to that role's palette colour
 among all known colours (palette, table, floor, robot) and near enough. Colours are
 compared by chromaticity (r, g) = (R, G)/(R + G + B), which the renderer's lighting
-(ambient + diffuse, no specular) leaves unchanged, so shading does not split an object.
+(terms that scale the palette colour, summing to at most 1) leaves unchanged, so shading
+does not split an object.
 The renderer's ground-truth mask is never read here except by `iou`, for the metric.
 """
 

@@ -417,10 +417,13 @@ def test_non_finite_numbers_and_empty_paths_are_refused(override, message):
 
 @pytest.mark.parametrize(("overrides", "message"), [
     (["render.light.direction=[0.0,0.0,0.0]"], "render.light.direction: must not be the zero vector"),
-    (["render.light.ambient=0.7"], "render.light.diffuse: ambient + diffuse must be <= 1, got 0.7 + 0.4"),
-    (["render.light.specular=0.2"], "render.light.specular: must be 0, got 0.2"),
-    (["render.noise.quantisation.subpixel=50.0"], "render.noise.quantisation.subpixel: too large: "
-                                                  "the disparity at camera.far=4.0 is less than one step"),
+    (["render.light.ambient=0.7"], "render.light.ambient + diffuse + specular: must be <= 1, got "
+                                   "0.7 + 0.4 + 0.0"),
+    (["render.light.specular=0.2"], "render.light.ambient + diffuse + specular: must be <= 1, got "
+                                    "0.6 + 0.4 + 0.2"),
+    # 43.5 / (4.0 * 21.75) = 0.5 rounds to level 0 at far
+    (["render.noise.quantisation.subpixel=21.75"], "render.noise.quantisation.subpixel: too large: "
+                                                   "the disparity at camera.far=4.0 rounds to level 0"),
 ])
 def test_lighting_and_quantisation_that_would_leave_no_object_pixels_are_refused(overrides, message):
     # each rendered every object's pixels black, saturated or without depth: segment dropped
@@ -428,8 +431,10 @@ def test_lighting_and_quantisation_that_would_leave_no_object_pixels_are_refused
     with pytest.raises(ConfigError) as info:
         compose_params(ROOT / "conf", overrides, plugins_path=ROOT)
     assert str(info.value).startswith(message)
-    compose_params(ROOT / "conf", ["render.light.ambient=0.7", "render.light.diffuse=0.3"],
-                   plugins_path=ROOT)
+    for fine in (["render.light.ambient=0.33", "render.light.diffuse=0.56", "render.light.specular=0.11"],
+                 ["render.noise.quantisation.subpixel=21.7"],  # level 1 at far
+                 ["render.noise.quantisation.enabled=false", "render.noise.quantisation.subpixel=50.0"]):
+        compose_params(ROOT / "conf", fine, plugins_path=ROOT)
 
 
 def test_correlate_space_must_be_one_of_the_trained_spaces():

@@ -254,3 +254,21 @@ def test_figures_draw_an_interval_that_does_not_hold_its_value(tmp_path):
     unseen_figure(seen, unseen, tmp_path / "u.png", 0.01)
     for name in ("c.png", "u.png"):
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("value", [0.81, 0.79, 0.85])
+def test_an_interval_is_drawn_from_low_to_high_with_its_value_as_a_point(value):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from meansend.learning.figures import _point_and_interval
+
+    fig, ax = plt.subplots()
+    _point_and_interval(ax, 3.0, value, (0.80, 0.82), fmt="o", color="k", capsize=2)
+    bars = [seg for c in ax.collections for seg in c.get_segments()]
+    assert len(bars) == 1 and np.allclose(bars[0], [[3.0, 0.80], [3.0, 0.82]])
+    points = [line.get_xydata() for line in ax.lines if line.get_marker() == "o"]
+    assert len(points) == 1 and np.allclose(points[0], [[3.0, value]])
+    plt.close(fig)

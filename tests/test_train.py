@@ -108,19 +108,23 @@ def test_an_estimator_that_cannot_fit_a_training_set_is_a_config_error(workers):
         learning_curves(data, fits, knn, workers=workers)
 
 
-def test_a_final_model_the_estimator_cannot_fit_is_a_config_error():
+@pytest.mark.parametrize(("folds", "fitted"), [
+    (5, r"the 12 scenes of the pool, or 2 calibration fits of about 6 of them"),
+    (0, r"9 scenes of the pool \(and its probabilities of 3 more\)"),
+])
+def test_a_final_model_the_estimator_cannot_fit_is_a_config_error(folds, fitted):
     from meansend.config.learning import TrainConfig
     from meansend.learning.models import fit_final
 
     features = features_from_table(synthetic_features("lift", 40))
     pool = np.arange(12)
-    train = TrainConfig(spaces=["pca"], estimator={
+    train = TrainConfig(spaces=["pca"], calibration_folds=folds, estimator={
         "_target_": "sklearn.neighbors.KNeighborsClassifier", "n_neighbors": 15})
-    assert features.success[pool].any() and not features.success[pool].all()
+    assert features.success[pool].sum() == 2  # so 2 calibration folds, not 5
     with pytest.raises(ConfigError, match=r"^train\.estimator: 'sklearn\.neighbors\."
-                                          r"KNeighborsClassifier' failed on the 12 scenes of "
-                                          r"the training pool, space 'pca' \(final model\): "
-                                          r"Expected n_neighbors <= n_samples_fit"):
+                                          rf"KNeighborsClassifier' failed on {fitted}, space "
+                                          r"'pca' \(final model\): Expected n_neighbors <= "
+                                          r"n_samples_fit"):
         fit_final(features, pool, train, action="lift", seed=0)
 
 

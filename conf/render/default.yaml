@@ -36,7 +36,8 @@ noise:
   colour:
     enabled: true
     std: 2.0                 # Gaussian, 8-bit levels per channel
-# TinyRenderer lighting: no specular, ambient + diffuse <= 1, so colours only change brightness.
+# TinyRenderer lighting: ambient + diffuse + specular <= 1 (checked), so colours only change
+# brightness and never saturate.
 light:
   direction: [1.0, 0.5, 2.0]
   ambient: 0.6

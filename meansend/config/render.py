@@ -149,8 +149,10 @@ class NoiseConfig:
 
 @dataclass
 class LightConfig:
-    """TinyRenderer's lighting. No specular term and ambient + diffuse <= 1 keep a surface's
-    rendered colour a brightness-scaled copy of its palette colour (segmentation relies on it)."""
+    """TinyRenderer's lighting. Its ambient, diffuse and specular terms all scale the
+    palette colour, and ambient + diffuse + specular <= 1 keeps them from saturating a
+    channel: a surface renders as a brightness-scaled copy of its palette colour
+    (segmentation relies on it)."""
 
     direction: list[float] = field(default_factory=lambda: [1.0, 0.5, 2.0])
     ambient: float = 0.6
@@ -165,12 +167,11 @@ class LightConfig:
         fraction(self.ambient, "ambient")
         fraction(self.diffuse, "diffuse")
         fraction(self.specular, "specular")
-        require(self.ambient + self.diffuse <= 1 + 1e-9, "diffuse",
-                f"ambient + diffuse must be <= 1, got {self.ambient} + {self.diffuse}: brighter "
+        # 1e-9: a sum of three decimals that make 1 can round above it (0.33 + 0.56 + 0.11)
+        require(self.ambient + self.diffuse + self.specular <= 1 + 1e-9,
+                "ambient + diffuse + specular",
+                f"must be <= 1, got {self.ambient} + {self.diffuse} + {self.specular}: brighter "
                 "surfaces saturate, and segmentation reads colours as scaled palette colours")
-        require(self.specular == 0, "specular",
-                f"must be 0, got {self.specular}: a highlight is not a scaled palette colour, "
-                "which segmentation relies on")
 
 
 @dataclass
@@ -217,11 +218,12 @@ class RenderConfig:
         require(self.camera.far / self.depth_storage.step_m < 65535, "depth_storage.step_m",
                 f"too small for camera.far={self.camera.far} in uint16 steps")
         q = self.noise.quantisation
-        # frames.parquet stores quantised depth as its disparity level, a uint16
-        require(self.camera.focal_px * q.baseline / (self.camera.near * q.subpixel) < 65535,
-                "noise.quantisation.subpixel", "too small: disparity levels past uint16")
-        # level 0 is no depth: the disparity at far must hold at least one step
-        require(self.camera.focal_px * q.baseline / (self.camera.far * q.subpixel) >= 1,
-                "noise.quantisation.subpixel",
-                f"too large: the disparity at camera.far={self.camera.far} is less than one "
-                "step, so depth there rounds to level 0 (no depth)")
+        if q.enabled:  # else frames.parquet stores depth in metres (depth_storage)
+            fb = self.camera.focal_px * q.baseline
+            # frames.parquet stores quantised depth as its disparity level, a uint16
+            require(fb / (self.camera.near * q.subpixel) < 65535, "noise.quantisation.subpixel",
+                    "too small: disparity levels past uint16")
+            # level 0 is no depth: the level rint(fb / (z subpixel)) at far must be 1 or more
+            require(fb / (self.camera.far * q.subpixel) > 0.5, "noise.quantisation.subpixel",
+                    f"too large: the disparity at camera.far={self.camera.far} rounds to level 0 "
+                    "(no depth)")

@@ -50,7 +50,7 @@ def refusals(config: Mapping[str, Any], what: str) -> Iterator[None]:
         yield
     except ValueError as exc:
         reason = " ".join(str(exc).split())
-        raise ConfigError(f"{KEY}: {config.get('_target_')!r} failed on {what}: {reason}") from None
+        raise ConfigError(f"{KEY}: {config.get('_target_')!r} failed on {what}: {reason}") from exc
 
 
 def check_estimator(config: Mapping[str, Any]) -> None:

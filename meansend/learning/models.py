@@ -113,19 +113,26 @@ def fit_final(features: FeatureSet, pool_rows: np.ndarray, train: TrainConfig, *
     for space in train.spaces:
         x = features.matrix(space, pool_rows)
         estimator = build_estimator(train.estimator, random_state)
-        with refusals(train.estimator, f"the {len(label)} scenes of the training pool, space "
-                                       f"{space!r} (final model)"):
-            if plan["method"] == "none":
+        what = f"space {space!r} (final model)"
+        if plan["method"] == "none":
+            with refusals(train.estimator, f"the {len(label)} scenes of the pool, {what}"):
                 raw = model = estimator.fit(x, label)
-                n_fit, n_cal = len(label), 0
-            elif plan["folds"]:
-                model, raw = fit_calibrated(estimator, x, label, plan["method"], plan["folds"])
-                n_fit, n_cal = len(label), len(label)  # every scene's out-of-fold vote
-            else:
-                fit, cal = plan["split"]
+            n_fit, n_cal = len(label), 0
+        elif plan["folds"]:
+            # fitted on the pool less each calibration fold, then on the whole pool
+            folds = plan["folds"]
+            each = len(label) * (folds - 1) // folds
+            with refusals(train.estimator, f"the {len(label)} scenes of the pool, or {folds} "
+                                           f"calibration fits of about {each} of them, {what}"):
+                model, raw = fit_calibrated(estimator, x, label, plan["method"], folds)
+            n_fit, n_cal = len(label), len(label)  # every scene's out-of-fold vote
+        else:
+            fit, cal = plan["split"]
+            with refusals(train.estimator, f"{len(fit)} scenes of the pool (and its "
+                                           f"probabilities of {len(cal)} more), {what}"):
                 raw = estimator.fit(x[fit], label[fit])
                 model = calibrate(raw, x[cal], label[cal], plan["method"])
-                n_fit, n_cal = len(fit), len(cal)
+            n_fit, n_cal = len(fit), len(cal)
         models[space] = FinalModel(model, raw, {"method": plan["method"], "folds": plan["folds"],
                                                 "n_fit": n_fit, "n_calibration": n_cal},
                                    skops_bytes(model))
