@@ -17,7 +17,9 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pyarrow as pa
+import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from meansend.errors import ArtifactError
@@ -116,6 +118,11 @@ def _with_metadata(schema: pa.Schema, params: Mapping[str, Any],
     return schema.with_metadata({k: str(v) for k, v in sorted(meta.items())})
 
 
+# Every page carries a CRC of its bytes, checked on every read: without it, damaged bytes
+# inside a page can decode into wrong values with no error (zstd catches some, not all).
+WRITE_OPTIONS = {"compression": "zstd", "write_statistics": False, "write_page_checksum": True}
+
+
 def write_table(path: str | Path, table: pa.Table, *, params: Mapping[str, Any],
                 metadata: Mapping[str, str] | None = None,
                 options: Mapping[str, Any] | None = None) -> None:
@@ -124,7 +131,7 @@ def write_table(path: str | Path, table: pa.Table, *, params: Mapping[str, Any],
     table = table.replace_schema_metadata(None)
     table = table.cast(_with_metadata(table.schema, params, metadata))
     with atomic_path(path) as tmp:
-        pq.write_table(table, tmp, compression="zstd", write_statistics=False, **(options or {}))
+        pq.write_table(table, tmp, **{**WRITE_OPTIONS, **(options or {})})
 
 
 class TableWriter:
@@ -152,8 +159,7 @@ class TableWriter:
 
     def __enter__(self) -> TableWriter:
         tmp = self._context.__enter__()
-        self._writer = pq.ParquetWriter(tmp, self._schema, compression="zstd",
-                                        write_statistics=False, **self._options)
+        self._writer = pq.ParquetWriter(tmp, self._schema, **{**WRITE_OPTIONS, **self._options})
         return self
 
     def write(self, table: pa.Table) -> None:
@@ -191,7 +197,7 @@ def _open(path: str | Path) -> pq.ParquetFile:
     try:
         # No pre-buffering: it reads whole row groups (tens of frames) ahead into fresh
         # buffers, whose page faults cost segment more than the reads they save.
-        return pq.ParquetFile(path, pre_buffer=False)
+        return pq.ParquetFile(path, pre_buffer=False, page_checksum_verification=True)
     except (pa.ArrowException, OSError) as exc:
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise ArtifactError(f"{path}: not a readable Parquet file ({reason})") from None
@@ -276,6 +282,37 @@ def iter_batches(path: str | Path, schema: pa.Schema, *, batch_size: int = 64,
     except (pa.ArrowException, OSError) as exc:
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise ArtifactError(f"{path}: truncated or corrupt Parquet data ({reason})") from None
+
+
+def check_probabilities(path: str | Path, probability: Any, scene_id: Any) -> None:
+    """Each probability finite and in [0, 1]; else an ArtifactError naming the file and the
+    first scene whose probability is not (a NaN would count as a failure below any threshold)."""
+    probability = np.asarray(probability, dtype=np.float64)
+    bad = np.flatnonzero(~((probability >= 0) & (probability <= 1)))
+    if len(bad):
+        raise ArtifactError(f"{path}: scene {int(np.asarray(scene_id)[bad[0]])} has probability "
+                            f"{float(probability[bad[0]])}, not in [0, 1]")
+
+
+def check_finite(path: str | Path, table: pa.Table) -> None:
+    """Every float of `table` finite, its list columns' values included; else an
+    ArtifactError naming the file, the first such scene (`scene_id`) and its column."""
+    for name in table.column_names:
+        column = table.column(name).combine_chunks()
+        kind = column.type
+        if pa.types.is_list(kind) or pa.types.is_fixed_size_list(kind):
+            if not pa.types.is_floating(kind.value_type):
+                continue
+            values = pc.list_flatten(column)
+            rows = pc.list_parent_indices(column).to_numpy()
+        elif pa.types.is_floating(kind):
+            values, rows = column, np.arange(len(column))
+        else:
+            continue
+        bad = rows[~pc.is_finite(values).to_numpy(zero_copy_only=False)]
+        if len(bad):
+            scene = table.column("scene_id")[int(bad[0])].as_py()
+            raise ArtifactError(f"{path}: scene {scene} has a non-finite {name} value")
 
 
 def unique_ids(path: str | Path, ids: Any, what: str = "scene id") -> None:

@@ -21,7 +21,7 @@ import numpy as np
 import pyarrow as pa
 from scipy import ndimage
 
-from meansend.artifacts import unique_ids
+from meansend.artifacts import check_finite, unique_ids
 from meansend.config.segment import SegmentConfig
 from meansend.errors import ArtifactError
 from meansend.parallel import imap_chunks
@@ -304,6 +304,7 @@ def trial_inputs(trials: pa.Table, path: str = "trials.parquet") -> dict[int, di
     if missing:
         raise ArtifactError(f"{path}: missing column {missing[0]!r} (wrong schema)")
     unique_ids(path, trials.column("scene_id").to_pylist())
+    check_finite(path, trials.select(columns))
     return {int(row["scene_id"]): row for row in trials.select(columns).to_pylist()}
 
 
@@ -350,6 +351,8 @@ def segment_frames(path: str, trials: Mapping[int, Mapping[str, Any]], job: Segm
     def scenes() -> Iterator[SceneInput]:
         for frame in iter_frames(path, job.camera.intrinsics, job.codec):
             item = scene_input(frame, trials, path)
+            if item.scene_id in seen:
+                raise ArtifactError(f"{path}: duplicate scene id {item.scene_id} (two frames)")
             seen.add(item.scene_id)
             sent.append(item)
             yield item

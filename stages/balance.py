@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import logging
 
-from meansend.artifacts import ACTION_KEY, read_table, write_json, write_table
+from meansend.artifacts import ACTION_KEY, read_table, unique_ids, write_json, write_table
 from meansend.config import load_params, stamp_params
 from meansend.learning.balance import OBJECTS_SCHEMA, balance, check_objects, unseen_mask
 from meansend.learning.spaces import read_features
@@ -22,6 +22,7 @@ def main(args: argparse.Namespace) -> None:
                              action=args.action)
     objects = read_table(args.trials, OBJECTS_SCHEMA, params=stamp_params(cfg, "simulate", args.action),
                          action=args.action).select(OBJECTS_SCHEMA.names)
+    unique_ids(args.trials, objects.column("scene_id").to_pylist())
     unseen = unseen_mask(objects, features.scene_id, cfg.balance.unseen_objects, args.trials)
     result = balance(features.scene_id, features.success, features.cog_distance,
                      action=args.action, seed=cfg.seed, test_fraction=cfg.balance.test_fraction,

@@ -16,7 +16,7 @@ def main(args: argparse.Namespace) -> None:
     # and should not each pay for rerun and the rest (see meansend.parallel).
     import numpy as np
 
-    from meansend.artifacts import ACTION_KEY, TableWriter, read_table, unique_ids
+    from meansend.artifacts import ACTION_KEY, TableWriter, check_finite, read_table, unique_ids
     from meansend.config import load_params, section_hash_input, stamp_params
     from meansend.recording import open_recording, recording_path, rerun_layer
     from meansend.recording.camera import log_camera, log_images
@@ -36,8 +36,10 @@ def main(args: argparse.Namespace) -> None:
     cfg = load_params(args.params)
     cfg.action(args.action)
     trials = read_table(args.trials, TRIALS_SCHEMA, params=stamp_params(cfg, "simulate", args.action),
-                        action=args.action).to_pylist()
-    unique_ids(args.trials, (t["scene_id"] for t in trials))
+                        action=args.action)
+    unique_ids(args.trials, trials.column("scene_id").to_pylist())
+    check_finite(args.trials, trials)  # poses and joints are drawn as they are
+    trials = trials.to_pylist()
     camera = camera_from_config(cfg.render.camera)
     job = RenderJob(cfg.seed, args.action, cfg.simulate, cfg.render)
     params = section_hash_input(cfg, "seed", *(f"simulate.{k}" for k in SIMULATOR_KEYS), "render")

@@ -101,6 +101,28 @@ def test_truncated_file_is_a_clear_error(tmp_path):
         read_table(path, SCHEMA)
 
 
+@pytest.mark.parametrize("streamed", [False, True])
+def test_damaged_bytes_inside_a_page_are_found_by_its_checksum(tmp_path, streamed):
+    # uncompressed, so that nothing but the page's CRC can tell: the damaged values would
+    # decode as numbers like any others
+    path = tmp_path / "d.parquet"
+    table = _table(400)
+    options = {"compression": "none", "use_dictionary": False}
+    if streamed:
+        with TableWriter(path, SCHEMA, params={}, rows_per_group=100, options=options) as writer:
+            writer.write(table)
+    else:
+        write_table(path, table, params={}, options=options)
+    data = bytearray(path.read_bytes())
+    data[1000:1016] = bytes(16)  # inside the first column's data, far from the footer
+    path.write_bytes(bytes(data))
+    with pytest.raises(ArtifactError, match=r"d\.parquet: truncated or corrupt Parquet data "
+                                            r"\(.*CRC checksum verification failed"):
+        read_table(path, SCHEMA)
+    with pytest.raises(ArtifactError, match="CRC checksum verification failed"):
+        list(iter_batches(path, SCHEMA))
+
+
 def test_garbage_file_is_a_clear_error(tmp_path):
     path = tmp_path / "g.parquet"
     path.write_text("not parquet at all")

@@ -213,3 +213,22 @@ def test_balance_stage_names_a_missing_features_file(tmp_path, tiny_params, caps
             "--report", str(tmp_path / "r.json")])
     assert exit_.value.code == 2
     assert "nope.parquet" in capsys.readouterr().err
+
+
+def test_balance_stage_refuses_a_trial_twice(tmp_path, tiny_params, capsys):
+    features = tmp_path / "features.parquet"
+    write_table(features, synthetic_features("lift", 20),
+                params=stamp(tiny_params, "featurize", "lift"), metadata={ACTION_KEY: "lift"})
+    trials = tmp_path / "trials.parquet"
+    table = objects_table(20)
+    write_table(trials, pa.concat_tables([table, table.slice(4, 1)]),
+                params=stamp(tiny_params, "simulate", "lift"), metadata={ACTION_KEY: "lift"})
+    stage = load_stage("balance")
+    with pytest.raises(SystemExit) as exit_:
+        stage.run_stage(stage.main, stage.parser(), [
+            "--params", str(tiny_params), "--action", "lift", "--features", str(features),
+            "--trials", str(trials), "--out", str(tmp_path / "s.parquet"),
+            "--report", str(tmp_path / "r.json"), "--workers", "1"])
+    assert exit_.value.code == 2
+    assert capsys.readouterr().err.strip() == f"error: {trials}: duplicate scene id 4"
+    assert not (tmp_path / "s.parquet").exists()

@@ -276,3 +276,50 @@ def test_an_interrupted_rerun_layer_keeps_the_earlier_one(tmp_path, stop):
     with rerun_layer(layer) as tmp:
         recording_path(tmp, 0).write_text("this run")
     assert {p.name: p.read_text() for p in layer.iterdir()} == {"scene-0.rrd": "this run"}
+
+
+def test_an_unknown_relation_in_features_is_refused(tmp_path):
+    # the oracle space one-hot encoded it as no relation at all
+    table = synthetic_features("lift", 6)
+    relation = table.column("relation").to_pylist()
+    relation[3] = "sideways"
+    table = table.set_column(table.schema.get_field_index("relation"), "relation",
+                             pa.array(relation, pa.string()))
+    path = tmp_path / "features.parquet"
+    write_table(path, table, params={})
+    with pytest.raises(ArtifactError) as info:
+        read_features(path)
+    scene = table.column("scene_id")[3].as_py()
+    _one_line(info, str(path), f"scene {scene} has relation 'sideways', not one of inside")
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), 1.7, -0.1])
+def test_a_probability_outside_zero_one_is_refused_by_evaluate_and_correlate(tmp_path, bad):
+    from meansend.learning.correlate import relation_phi
+    from meansend.learning.curves import CURVE_PREDICTIONS_SCHEMA
+    from meansend.learning.evaluate import read_curve_predictions
+    from meansend.learning.models import PREDICTIONS_SCHEMA
+    from meansend.learning.spaces import features_from_table
+
+    features = features_from_table(synthetic_features("lift", 6))
+    ids = features.scene_id[:3].tolist()
+    label = features.success[:3].tolist()
+    path = tmp_path / "curve_predictions.parquet"
+    write_table(path, pa.table({
+        "n_train": [10] * 3, "space": ["pca"] * 3, "repeat": [0] * 3, "part": ["test"] * 3,
+        "scene_id": ids, "probability": [0.2, bad, 0.5], "label": label},
+        schema=CURVE_PREDICTIONS_SCHEMA), params={})
+    with pytest.raises(ArtifactError) as info:
+        read_curve_predictions(path, ["pca"])
+    _one_line(info, str(path), f"scene {ids[1]} has probability {bad}, not in [0, 1]")
+    predictions = pa.table({"scene_id": ids, "space": ["1d"] * 3, "probability": [0.2, bad, 0.5],
+                            "label": label}, schema=PREDICTIONS_SCHEMA)
+    with pytest.raises(ArtifactError) as info:
+        relation_phi(predictions, features, "1d", 0.5, "predictions.parquet")
+    _one_line(info, "predictions.parquet", f"scene {ids[1]} has probability {bad}")
+    doubled = pa.table({"scene_id": [ids[0], ids[1], ids[1]], "space": ["1d"] * 3,
+                        "probability": [0.2, 0.3, 0.3], "label": [label[0], label[1], label[1]]},
+                       schema=PREDICTIONS_SCHEMA)
+    with pytest.raises(ArtifactError) as info:
+        relation_phi(doubled, features, "1d", 0.5, "predictions.parquet")
+    _one_line(info, "predictions.parquet", f"duplicate scene id of space '1d' {ids[1]}")

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import pyarrow as pa
+import pyarrow.parquet as pq
 import pytest
 from stage_scripts import load_stage, stamp
 
@@ -113,3 +114,36 @@ def test_segment_names_a_missing_frames_file(workspace, capsys) -> None:
         run_stage(module.main, module.parser(), argv)
     assert exit_info.value.code == 2
     assert "nope.parquet" in capsys.readouterr().err
+
+
+def test_segment_refuses_a_scene_framed_twice(workspace, capsys) -> None:
+    # needs test_render_then_segment's frames.parquet
+    frames = pq.read_table(workspace / "frames.parquet")
+    doubled = workspace / "doubled.parquet"
+    pq.write_table(pa.concat_tables([frames, frames.slice(0, 1)]), doubled)
+    module = load_stage("segment")
+    argv = ["--params", str(workspace / "params.yaml"), "--action", "pull", "--workers", "1",
+            "--trials", str(workspace / "trials.parquet"), "--frames", str(doubled),
+            "--out", str(workspace / "p2.parquet"), "--dropped", str(workspace / "d2.parquet"),
+            "--report", str(workspace / "r2.json"), "--rerun", str(workspace / "rr2")]
+    with pytest.raises(SystemExit) as exit_info:
+        run_stage(module.main, module.parser(), argv)
+    assert exit_info.value.code == 2
+    assert capsys.readouterr().err.strip() == f"error: {doubled}: duplicate scene id 0 (two frames)"
+    assert not (workspace / "p2.parquet").exists()
+
+
+def test_render_refuses_a_trial_with_a_non_finite_pose(tmp_path, capsys) -> None:
+    (tmp_path / "params.yaml").write_text(compose_params(ROOT / "conf", ["profile=tiny", *SMALL],
+                                                         plugins_path=ROOT))
+    bad = trial(1, "plate", (0.6, -0.3, 0.0), "ball", (0.8, float("nan"), 0.0))
+    rows = [trial(0, "board", (0.7, 0.0, 0.0), "small cube", (0.7, 0.0, 0.02)), bad]
+    write_table(tmp_path / "trials.parquet", pa.Table.from_pylist(rows, schema=TRIALS_SCHEMA),
+                params=stamp(tmp_path / "params.yaml", "simulate", "pull"),
+                metadata={ACTION_KEY: "pull"})
+    with pytest.raises(SystemExit) as exit_info:
+        run("render", tmp_path, workers=1)
+    assert exit_info.value.code == 2
+    assert capsys.readouterr().err.strip() == \
+        f"error: {tmp_path / 'trials.parquet'}: scene 1 has a non-finite toy_position value"
+    assert not (tmp_path / "frames.parquet").exists()

@@ -114,7 +114,7 @@ def featurize(trials: pa.Table, points: pa.Table, config: FeaturizeConfig, *, wo
     trial_ids = trials.column("scene_id").to_numpy()
     unique_ids(trials_source, trial_ids)
     index = {int(s): i for i, s in enumerate(trial_ids)}
-    strays = [s.scene_id for s in scenes if s.scene_id not in index]
+    strays = [s for s in sorted([*(s.scene_id for s in scenes), *missing]) if s not in index]
     if strays:
         raise ArtifactError(f"{points_source}: scene {strays[0]} is not in the trials table")
     absent = len(index) - len(scenes) - len(missing) - len(unusable)

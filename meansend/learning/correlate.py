@@ -18,6 +18,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 
+from meansend.artifacts import check_probabilities, unique_ids
 from meansend.errors import ArtifactError
 from meansend.learning.metrics import percentile_interval, phi, resample_counts
 from meansend.learning.spaces import RELATIONS, FeatureSet
@@ -58,7 +59,10 @@ def relation_phi(predictions: pa.Table, features: FeatureSet, space: str, thresh
     the interval undefined)."""
     chosen = predictions.filter(pc.equal(predictions.column("space"), space))
     scene_id = chosen.column("scene_id").to_numpy().astype(np.int64)
-    predicted = chosen.column("probability").to_numpy() >= threshold
+    unique_ids(source, scene_id, f"scene id of space {space!r}")
+    probability = chosen.column("probability").to_numpy()
+    check_probabilities(source, probability, scene_id)
+    predicted = probability >= threshold
     outcome = chosen.column("label").to_numpy(zero_copy_only=False).astype(bool)
     rows = features.rows_of(scene_id, source)
     if not np.array_equal(features.success[rows], outcome):

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from meansend.artifacts import read_table
+from meansend.artifacts import check_probabilities, read_table
 from meansend.errors import ArtifactError
 from meansend.learning.curves import CURVE_PREDICTIONS_SCHEMA
 from meansend.learning.metrics import (
@@ -112,6 +112,7 @@ def read_curve_predictions(path: str | Path, spaces: list[str],
         return {}
     columns = {c: table.column(c).to_numpy(zero_copy_only=False) for c in table.column_names
                if c in CURVE_PREDICTIONS_SCHEMA.names}
+    check_probabilities(path, columns["probability"], columns["scene_id"])
     part, space = columns["part"].astype(object), columns["space"].astype(object)
     out = {}
     for name in ("test", "unseen"):

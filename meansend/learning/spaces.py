@@ -114,6 +114,15 @@ class FeatureSet:
         return index
 
 
+def check_relations(source: str | Path, scene_id: Any, relation: Any) -> None:
+    """Each relation one of RELATIONS; else an ArtifactError naming `source` and the first
+    scene with another (the `relation` space would one-hot it as no relation at all)."""
+    for scene, value in zip(scene_id, relation, strict=True):
+        if value not in RELATIONS:
+            raise ArtifactError(f"{source}: scene {int(scene)} has relation {value!r}, not one "
+                                f"of {', '.join(RELATIONS)}")
+
+
 def features_from_table(table: pa.Table, source: str = "features") -> FeatureSet:
     """A FeatureSet from a table with the BASE_SCHEMA and HISTOGRAMS columns, by scene id."""
     for name in HISTOGRAMS:
@@ -143,10 +152,11 @@ def features_from_table(table: pa.Table, source: str = "features") -> FeatureSet
         if bad.any():
             raise ArtifactError(f"{source}: scene {int(scene_id[order][bad][0])} has non-finite "
                                 f"{name} values ({int(bad.sum())} scenes in all)")
+    relation = np.asarray(table.column("relation").to_pylist(), dtype=object)[order]
     return FeatureSet(
         scene_id=scene_id[order],
         success=table.column("success").to_numpy(zero_copy_only=False).astype(bool)[order],
-        relation=np.asarray(table.column("relation").to_pylist(), dtype=object)[order],
+        relation=relation,
         cog_distance=cog_distance,
         blocks=blocks)
 
@@ -157,5 +167,7 @@ def read_features(path: str | Path, params: Mapping[str, Any] | None = None,
     (and the hash of the featurize `params` that made it and its `action`, if given)."""
     columns = [*BASE_SCHEMA.names, *HISTOGRAMS]
     table = read_table(path, BASE_SCHEMA, params=params, action=action)
-    return features_from_table(table.select([c for c in columns if c in table.column_names]),
-                               str(path))
+    features = features_from_table(table.select([c for c in columns if c in table.column_names]),
+                                   str(path))
+    check_relations(path, features.scene_id, features.relation)  # a user's scene has none
+    return features
