@@ -43,6 +43,7 @@ from meansend.learning.models import (
     CARD,
     features_schema_id,
     load_model,
+    model_file,
     read_card,
 )
 from meansend.learning.spaces import ORACLE, FeatureSet, features_from_table
@@ -191,12 +192,11 @@ def predict_scene(other: np.ndarray, toy: np.ndarray, *, models: str | Path,
             raise ArtifactError(f"{source}: the {chosen} model reads features "
                                 f"{entry.get('order')}, this meansend builds {order} "
                                 "(re-run train)")
-        if not isinstance(entry.get("file"), str):
-            raise ArtifactError(f"{source}: spaces.{chosen}.file: missing (the model's file name)")
-        model = load_model(folder / entry["file"])
+        path = model_file(folder, card, chosen)
+        model = load_model(path)
         x = features[key].matrix(chosen)
         if getattr(model, "n_features_in_", x.shape[1]) != x.shape[1]:
-            raise ArtifactError(f"{folder / entry['file']}: the model reads "
+            raise ArtifactError(f"{path}: the model reads "
                                 f"{model.n_features_in_} features, the card's order {x.shape[1]}")
         probability = float(probability_of_success(model, x)[0])
         out[action] = Prediction(action, chosen, probability, chosen == card["default_space"])

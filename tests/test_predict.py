@@ -372,7 +372,11 @@ def test_bad_models_actions_and_spaces_are_one_line_errors(pipeline, capsys, tmp
     assert f"{default}.skops: no such model file" in line
     (models / ACTION / f"{default}.skops").write_bytes(b"PK\x03\x04 not really a zip")
     line = one_line_error(pipeline, capsys, *clouds, "--action", ACTION, "--models", str(models))
+    assert f"{default}.skops: not the model file its card" in line  # its sha256 differs
+    record_sha256(models / ACTION, default)
+    line = one_line_error(pipeline, capsys, *clouds, "--action", ACTION, "--models", str(models))
     assert f"{default}.skops: not a skops model file" in line
+    card = read_json(models / ACTION / "card.json")
     wrong = json.loads(json.dumps(card))
     wrong["spaces"][default]["order"] = list(reversed(wrong["spaces"][default]["order"]))
     write_json(models / ACTION / "card.json", wrong)
@@ -490,6 +494,7 @@ def small_models(tmp_path, tiny_params) -> list[str]:
     x = rng.normal(size=(30, 18))
     model = RandomForestClassifier(n_estimators=3, random_state=0).fit(x, x[:, 0] > 0)
     (folder / "pca.skops").write_bytes(skops_bytes(model))
+    record_sha256(folder, "pca")
     return ["--params", str(tiny_params), "--models", str(tmp_path / "models"),
             "--other", str(tmp_path / "other.npy"), "--toy", str(tmp_path / "toy.npy"),
             "--action", ACTION]
@@ -548,6 +553,40 @@ def test_a_cards_default_space_must_be_a_fitted_non_oracle_space(small_models, t
     assert f"{card}: {message}" in line, line
 
 
+def record_sha256(folder, space: str) -> None:
+    """Write the sha256 of `folder`'s `<space>.skops` into its card, as train does."""
+    import hashlib
+
+    card = read_json(folder / "card.json")
+    card["spaces"][space]["sha256"] = hashlib.sha256((folder / f"{space}.skops").read_bytes()).hexdigest()
+    write_json(folder / "card.json", card)
+
+
+@pytest.mark.parametrize("kind", ["another file", "a path outside", "no sha256"])
+def test_a_model_file_its_card_does_not_name_is_refused(small_models, tmp_path, capsys, kind):
+    # a skops file copied in from another action or run loaded as this one's, exit 0
+    from sklearn.ensemble import RandomForestClassifier
+
+    from meansend.learning.models import skops_bytes
+
+    folder = tmp_path / "models" / ACTION
+    card = read_json(folder / "card.json")
+    if kind == "another file":
+        x = np.random.default_rng(1).normal(size=(30, 18))
+        other = RandomForestClassifier(n_estimators=3, random_state=1).fit(x, x[:, 1] > 0)
+        (folder / "pca.skops").write_bytes(skops_bytes(other))
+        expected = f"{folder / 'pca.skops'}: not the model file its card {folder / 'card.json'} names"
+    elif kind == "a path outside":
+        card["spaces"]["pca"]["file"] = "../pour/pca.skops"
+        expected = f"{folder / 'card.json'}: spaces.pca.file: '../pour/pca.skops', expected 'pca.skops'"
+    else:
+        del card["spaces"]["pca"]["sha256"]
+        expected = f"{folder / 'card.json'}: spaces.pca.sha256: missing"
+    write_json(folder / "card.json", card)
+    line = one_line_error(tmp_path, capsys, *small_models)
+    assert line.startswith(f"error: {expected}"), line
+
+
 @pytest.mark.parametrize("kind", ["array", "regressor", "unfitted", "three classes", "no file"])
 def test_a_model_file_that_is_no_fitted_classifier_is_a_one_line_error(small_models, tmp_path,
                                                                       capsys, kind):
@@ -570,6 +609,7 @@ def test_a_model_file_that_is_no_fitted_classifier_is_a_one_line_error(small_mod
              "three classes": RandomForestClassifier(n_estimators=3, random_state=0).fit(
                  x, np.digitize(x[:, 0], [-0.5, 0.5]))}[kind]
     skops.io.dump(model, path)
+    record_sha256(folder, "pca")  # so that load_model's checks are reached
     line = one_line_error(tmp_path, capsys, *small_models)
     expected = "expected the two outcomes" if kind == "three classes" else "not a fitted classifier"
     assert f"{path}: " in line and expected in line, line

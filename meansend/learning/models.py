@@ -12,6 +12,7 @@ well it did, and is what `meansend predict` reads first.
 
 from __future__ import annotations
 
+import hashlib
 import io
 import logging
 import re
@@ -38,7 +39,7 @@ from meansend.learning.spaces import ORACLE, FeatureSet
 log = logging.getLogger(__name__)
 
 CARD = "card.json"
-CARD_VERSION = 1
+CARD_VERSION = 2  # 2: each model file's sha256
 # What a saved model may be made of: skops refuses every other type on load.
 TRUSTED_MODULES = ("sklearn.", "numpy.", "scipy.")
 
@@ -223,7 +224,8 @@ def save_models(directory: str | Path, models: Mapping[str, FinalModel], *, acti
                                      "n_features": features.dimension(space)}
             if final is not None:
                 (tmp / f"{space}.skops").write_bytes(final.file)
-                entry.update({"file": f"{space}.skops", "n_train": n_train,
+                entry.update({"file": f"{space}.skops",
+                              "sha256": hashlib.sha256(final.file).hexdigest(), "n_train": n_train,
                               "calibration": final.calibration,
                               "test": dict(scores.get(space, {}))})
             else:
@@ -258,6 +260,27 @@ def read_card(directory: str | Path, *, action: str | None = None) -> dict[str, 
     if not isinstance(spaces, dict) or not all(isinstance(e, dict) for e in spaces.values()):
         raise ArtifactError(f"{path}: spaces: expected a mapping of each space to its entry")
     return card
+
+
+def model_file(directory: str | Path, card: Mapping[str, Any], space: str) -> Path:
+    """The model file of `space` that the card of `directory` names, checked: its own
+    `<space>.skops` in the folder, with the sha256 the card records (a file copied in from
+    another action or run is refused). A missing file is left to `load_model` to name."""
+    source = Path(directory) / CARD
+    entry = card["spaces"][space]
+    if not isinstance(entry.get("file"), str):
+        raise ArtifactError(f"{source}: spaces.{space}.file: missing (the model's file name)")
+    if entry["file"] != f"{space}.skops":
+        raise ArtifactError(f"{source}: spaces.{space}.file: {entry['file']!r}, expected "
+                            f"'{space}.skops' (a model of this folder)")
+    path = Path(directory) / entry["file"]
+    if path.is_file():
+        if not isinstance(entry.get("sha256"), str):
+            raise ArtifactError(f"{source}: spaces.{space}.sha256: missing (re-run train)")
+        if hashlib.sha256(path.read_bytes()).hexdigest() != entry["sha256"]:
+            raise ArtifactError(f"{path}: not the model file its card {source} names (sha256 "
+                                "differs: copied from another action or run? re-run train)")
+    return path
 
 
 def load_model(path: str | Path) -> Any:
