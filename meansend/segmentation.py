@@ -304,8 +304,9 @@ def trial_inputs(trials: pa.Table, path: str = "trials.parquet") -> dict[int, di
     if missing:
         raise ArtifactError(f"{path}: missing column {missing[0]!r} (wrong schema)")
     unique_ids(path, trials.column("scene_id").to_pylist())
-    check_finite(path, trials.select(columns))
-    return {int(row["scene_id"]): row for row in trials.select(columns).to_pylist()}
+    used = trials.select(columns)
+    check_finite(path, used)
+    return {int(row["scene_id"]): row for row in used.to_pylist()}
 
 
 def segment_scene(job: SegmentJob, item: SceneInput) -> tuple[list[np.ndarray],

@@ -152,11 +152,10 @@ def features_from_table(table: pa.Table, source: str = "features") -> FeatureSet
         if bad.any():
             raise ArtifactError(f"{source}: scene {int(scene_id[order][bad][0])} has non-finite "
                                 f"{name} values ({int(bad.sum())} scenes in all)")
-    relation = np.asarray(table.column("relation").to_pylist(), dtype=object)[order]
     return FeatureSet(
         scene_id=scene_id[order],
         success=table.column("success").to_numpy(zero_copy_only=False).astype(bool)[order],
-        relation=relation,
+        relation=np.asarray(table.column("relation").to_pylist(), dtype=object)[order],
         cog_distance=cog_distance,
         blocks=blocks)
 
