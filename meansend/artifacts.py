@@ -224,7 +224,8 @@ def check_stamp(path: str | Path, metadata: Mapping[str, str],
                 params: Mapping[str, Any] | None = None, version: str = SCHEMA_VERSION,
                 action: str | None = None) -> None:
     """The schema `version` this code writes for the file, and, where the reader knows them,
-    the hash of the params that made it and the action it was made for; a foreign or stale
+    the action it was made for and the hash of the params that made it (`params`: the sections
+    of its stage and of every stage upstream, `meansend.config.STAMPED`); a foreign or stale
     artifact is an ArtifactError naming the file."""
     found = metadata.get(VERSION_KEY)
     if found is None:
@@ -232,13 +233,13 @@ def check_stamp(path: str | Path, metadata: Mapping[str, str],
     if found != version:
         raise ArtifactError(f"{path}: schema version {found}, this code reads {version} "
                             "(a stale artifact: run the stage that makes it again)")
+    if action is not None:  # before the params, whose stamp names the action's own section
+        check_action(path, metadata, action)
     if params is not None:
         expected, found = params_hash(params), metadata.get(PARAMS_KEY)
         if found != expected:
             raise ArtifactError(f"{path}: made with other params than params.yaml's (hash {found}, "
                                 f"expected {expected}): run the stage that makes it again")
-    if action is not None:
-        check_action(path, metadata, action)
 
 
 def check_action(path: str | Path, metadata: Mapping[str, str], action: str) -> None:

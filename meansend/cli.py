@@ -137,7 +137,7 @@ def _export(args: argparse.Namespace) -> None:
     written = export_scene(
         args.scene, args.out, trials=f"{paths.simulate}/{args.action}/trials.parquet",
         frames=f"{paths.render}/{args.action}/frames.parquet",
-        points=f"{paths.segment}/{args.action}/points.parquet", action=args.action)
+        points=f"{paths.segment}/{args.action}/points.parquet", action=args.action, cfg=cfg)
     print(f"wrote {len(written)} files to {args.out}: " + ", ".join(p.name for p in written))
 
 

@@ -8,7 +8,7 @@ import logging
 from pathlib import Path
 
 from meansend.artifacts import write_json, write_text
-from meansend.config import load_params
+from meansend.config import load_params, stamp_params
 from meansend.learning.claims import judge
 from meansend.learning.evaluate import (
     plot_csv,
@@ -31,7 +31,8 @@ def main(args: argparse.Namespace) -> None:
     for action in actions:
         cfg.action(action)
         parts = read_curve_predictions(
-            Path(args.curves) / action / "curve_predictions.parquet", spaces, action)
+            Path(args.curves) / action / "curve_predictions.parquet", spaces, action,
+            params=stamp_params(cfg, "train", action))
         summaries[action] = summarise_action(parts, spaces, action=action, seed=cfg.seed,
                                              level=e.ci, replicates=e.bootstrap, bins=e.ece_bins)
         if not summaries[action].n_test:

@@ -17,7 +17,7 @@ def main(args: argparse.Namespace) -> None:
     import numpy as np
 
     from meansend.artifacts import ACTION_KEY, TableWriter, check_finite, read_table, unique_ids
-    from meansend.config import load_params, section_hash_input, stamp_params
+    from meansend.config import load_params, stamp_params
     from meansend.recording import open_recording, recording_path, rerun_layer
     from meansend.recording.camera import log_camera, log_images
     from meansend.render import RenderJob, render_frames
@@ -31,7 +31,6 @@ def main(args: argparse.Namespace) -> None:
         frames_table,
     )
     from meansend.simulate import TRIALS_SCHEMA
-    from meansend.world.simulator import SIMULATOR_KEYS
 
     cfg = load_params(args.params)
     cfg.action(args.action)
@@ -42,7 +41,7 @@ def main(args: argparse.Namespace) -> None:
     trials = trials.to_pylist()
     camera = camera_from_config(cfg.render.camera)
     job = RenderJob(cfg.seed, args.action, cfg.simulate, cfg.render)
-    params = section_hash_input(cfg, "seed", *(f"simulate.{k}" for k in SIMULATOR_KEYS), "render")
+    params = stamp_params(cfg, "render", args.action)
     k = camera.intrinsics
     codec = DepthCodec.of(cfg.render)
     drawn, kept = [], []  # fractions of the image, per frame

@@ -15,9 +15,10 @@ def main(args: argparse.Namespace) -> None:
     # and should not each pay for rerun and the rest (see meansend.parallel).
     from meansend.artifacts import (
         ACTION_KEY,
-        check_action,
+        check_stamp,
         read_metadata,
         read_table,
+        schema_version,
         write_json,
         write_table,
     )
@@ -35,7 +36,7 @@ def main(args: argparse.Namespace) -> None:
         segment_report,
         trial_inputs,
     )
-    from meansend.sensor.frames import camera_from_metadata, codec_from_metadata
+    from meansend.sensor.frames import FRAMES_SCHEMA, camera_from_metadata, codec_from_metadata
     from meansend.simulate import TRIALS_SCHEMA
 
     cfg = load_params(args.params)
@@ -45,7 +46,8 @@ def main(args: argparse.Namespace) -> None:
                                      action=args.action),
                           args.trials)
     metadata = read_metadata(args.frames)
-    check_action(args.frames, metadata, args.action)
+    check_stamp(args.frames, metadata, stamp_params(cfg, "render", args.action),
+                schema_version(FRAMES_SCHEMA), args.action)
     job = SegmentJob(camera_from_metadata(metadata, args.frames), cfg.segment, known_colours(),
                      codec_from_metadata(metadata, args.frames))
     scenes = []

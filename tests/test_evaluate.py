@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 from fixtures.synthetic_features import synthetic_features
-from stage_scripts import load_stage
+from stage_scripts import load_stage, stamp
 
 from meansend.artifacts import ACTION_KEY, write_table
 from meansend.errors import ArtifactError
@@ -189,11 +189,11 @@ def test_curve_predictions_round_trip_and_keep_unseen_for_the_largest_size(tmp_p
 
 def test_evaluate_writes_metrics_claims_unseen_and_figures(tmp_path, tiny_params):
     table, _ = curve_table()
-    write_table(tmp_path / "train" / "lift" / "curve_predictions.parquet", table, params={},
-                metadata={ACTION_KEY: "lift"})
+    write_table(tmp_path / "train" / "lift" / "curve_predictions.parquet", table,
+                params=stamp(tiny_params, "train", "lift"), metadata={ACTION_KEY: "lift"})
     empty = table.slice(0, 0)  # no curve: too few balanced scenes
-    write_table(tmp_path / "train" / "take" / "curve_predictions.parquet", empty, params={},
-                metadata={ACTION_KEY: "take"})
+    write_table(tmp_path / "train" / "take" / "curve_predictions.parquet", empty,
+                params=stamp(tiny_params, "train", "take"), metadata={ACTION_KEY: "take"})
     out = {k: tmp_path / "out" / v for k, v in (
         ("metrics", "metrics.json"), ("unseen", "unseen.json"), ("claims", "claims.json"),
         ("plot", "curves.csv"), ("figure", "curves.png"), ("reliability", "reliability.png"),
@@ -223,6 +223,26 @@ def test_evaluate_writes_metrics_claims_unseen_and_figures(tmp_path, tiny_params
     first = {k: v.read_bytes() for k, v in out.items()}
     evaluate.run_stage(evaluate.main, evaluate.parser(), argv)
     assert {k: v.read_bytes() for k, v in out.items()} == first  # deterministic, figures too
+
+
+def test_evaluate_refuses_curve_predictions_made_under_other_params(tmp_path, tiny_params, capsys):
+    # train's stamp holds every section upstream of it: curve predictions of a run with other
+    # balance params (the same train section) are stale for this params.yaml
+    table, _ = curve_table()
+    path = tmp_path / "train" / "lift" / "curve_predictions.parquet"
+    mine = stamp(tiny_params, "train", "lift")
+    write_table(path, table, params={**mine, "balance": {**mine["balance"], "caliper": 0.5}},
+                metadata={ACTION_KEY: "lift"})
+    evaluate = load_stage("evaluate")
+    with pytest.raises(SystemExit) as exit_info:
+        evaluate.run_stage(evaluate.main, evaluate.parser(), [
+            "--params", str(tiny_params), "--actions", "lift", "--curves", str(tmp_path / "train"),
+            *[a for k in ("metrics", "unseen", "claims", "plot", "figure", "reliability",
+                          "unseen-figure") for a in (f"--{k}", str(tmp_path / "out" / k))]])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: {path}: made with other params") and "\n" not in err, err
+    assert not (tmp_path / "out").exists()
 
 
 def test_evaluate_names_a_missing_curve_file(tmp_path, tiny_params, capsys):

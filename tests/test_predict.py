@@ -155,6 +155,33 @@ def test_export_refuses_another_actions_file(pipeline, tmp_path, foreign):
         export_scene(scene, tmp_path / "out", action=ACTION, **files)
 
 
+@pytest.mark.parametrize(("stale", "stage"), [("trials", "simulate"), ("frames", "render"),
+                                            ("points", "segment")])
+def test_export_refuses_a_file_made_under_other_params(pipeline, tmp_path, stale, stage):
+    import pyarrow.parquet as pq
+
+    from meansend.artifacts import PARAMS_KEY, params_hash
+    from meansend.export import export_scene
+
+    other = tmp_path / "params.yaml"  # another seed: every file's stamp differs
+    other.write_text(compose_params(ROOT / "conf", ["profile=tiny", *SMALL, "seed=99"],
+                                    plugins_path=ROOT))
+    files = {"trials": pipeline / "data/simulate" / ACTION / "trials.parquet",
+             "frames": pipeline / "data/render" / ACTION / "frames.parquet",
+             "points": pipeline / "data/segment" / ACTION / "points.parquet"}
+    table = pq.read_table(files[stale])
+    files[stale] = tmp_path / f"{stale}.parquet"  # the same rows, stamped as another seed's
+    pq.write_table(table.replace_schema_metadata(
+        {**table.schema.metadata,
+         PARAMS_KEY.encode(): params_hash(stamp(other, stage, ACTION)).encode()}), files[stale])
+    scene = int(table.column("scene_id")[0].as_py())
+    cfg = load_params(pipeline / "params.yaml")
+    with pytest.raises(ArtifactError, match=f"{files[stale]}: made with other params"):
+        export_scene(scene, tmp_path / "out", action=ACTION, cfg=cfg, **files)
+    assert not (tmp_path / "out").exists()
+    export_scene(scene, tmp_path / "out", action=ACTION, **files)  # with no params to check
+
+
 def test_a_failed_export_leaves_the_folder_as_it_was(pipeline, tmp_path):
     from meansend.export import export_scene
 

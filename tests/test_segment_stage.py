@@ -147,3 +147,50 @@ def test_render_refuses_a_trial_with_a_non_finite_pose(tmp_path, capsys) -> None
     assert capsys.readouterr().err.strip() == \
         f"error: {tmp_path / 'trials.parquet'}: scene 1 has a non-finite toy_position value"
     assert not (tmp_path / "frames.parquet").exists()
+
+
+def test_inputs_made_under_other_upstream_params_are_refused(workspace, capsys) -> None:
+    # Frames rendered under another render param, and points segmented from them with the
+    # same segment params: each stage's own section alone (the stamp before) let them through.
+    other = workspace / "other" / "params.yaml"
+    other.parent.mkdir()
+    other.write_text(compose_params(ROOT / "conf", ["profile=tiny", *SMALL,
+                                                    "render.noise.colour.std=3.0"], plugins_path=ROOT))
+    mine = workspace / "params.yaml"
+    assert stamp(other, "segment", "pull")["segment"] == stamp(mine, "segment", "pull")["segment"]
+    module = load_stage("segment")
+    out = workspace / "other"
+
+    def segment(params: Path, frames: Path, tag: str) -> list[str]:
+        return ["--params", str(params), "--action", "pull", "--workers", "1",
+                "--trials", str(workspace / "trials.parquet"), "--frames", str(frames),
+                "--out", str(out / f"points{tag}.parquet"),
+                "--dropped", str(out / f"dropped{tag}.parquet"),
+                "--report", str(out / f"segment{tag}.json"), "--rerun", str(out / f"rr{tag}")]
+
+    render = load_stage("render")
+    run_stage(render.main, render.parser(), [
+        "--params", str(other), "--action", "pull", "--workers", "1",
+        "--trials", str(workspace / "trials.parquet"), "--out", str(out / "frames.parquet"),
+        "--rerun", str(out / "rerun-render")])  # the trials' stamp is the same under both
+    run_stage(module.main, module.parser(), segment(other, out / "frames.parquet", ""))
+
+    with pytest.raises(SystemExit) as exit_info:
+        run_stage(module.main, module.parser(), segment(mine, out / "frames.parquet", "-mine"))
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: {out / 'frames.parquet'}: made with other params") and \
+        "\n" not in err, err
+    assert not (out / "points-mine.parquet").exists()
+
+    featurize = load_stage("featurize")
+    with pytest.raises(SystemExit) as exit_info:
+        run_stage(featurize.main, featurize.parser(), [
+            "--params", str(mine), "--action", "pull", "--workers", "1",
+            "--trials", str(workspace / "trials.parquet"), "--points", str(out / "points.parquet"),
+            "--out", str(out / "features.parquet"), "--rerun", str(out / "rerun-featurize")])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: {out / 'points.parquet'}: made with other params") and \
+        "\n" not in err, err
+    assert not (out / "features.parquet").exists()

@@ -26,14 +26,22 @@ __all__ = ["Config", "ConfigError", "load_params", "to_dataclass", "section_hash
            "stamp_params"]
 
 # The params sections each stage stamps its tables with (their hash, `meansend.params_hash`),
-# so that a reader of its output can check the file was made with params.yaml's values.
-# render's stamp also names the simulator's keys (stages/render.py); segment reads it unchecked.
+# so that a reader of its output can check the file was made with params.yaml's values. Each
+# stage's sections include those of every stage upstream of it: a table is refused if anything
+# that made it differs from params.yaml, its inputs' params too (points segmented from frames of
+# another seed or other render params, say, which pass a check of segment's own section).
+_SIMULATE = ("seed", "simulate", "actions.{action}")
+_RENDER = (*_SIMULATE, "render")
+_SEGMENT = (*_RENDER, "segment")
+_FEATURIZE = (*_SEGMENT, "featurize")
+_BALANCE = (*_FEATURIZE, "balance")
 STAMPED: dict[str, tuple[str, ...]] = {
-    "simulate": ("seed", "simulate", "actions.{action}"),
-    "segment": ("segment",),
-    "featurize": ("featurize",),
-    "balance": ("seed", "balance"),
-    "train": ("seed", "train"),
+    "simulate": _SIMULATE,
+    "render": _RENDER,
+    "segment": _SEGMENT,
+    "featurize": _FEATURIZE,
+    "balance": _BALANCE,
+    "train": (*_BALANCE, "train"),
 }
 
 

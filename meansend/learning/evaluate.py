@@ -21,8 +21,10 @@ from __future__ import annotations
 
 import io
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -99,15 +101,16 @@ class ActionSummary:
     n_unseen: int = 0
 
 
-def read_curve_predictions(path: str | Path, spaces: list[str],
-                           action: str | None = None) -> dict[str, PartArrays]:
-    """part ("test", "unseen") -> PartArrays of `spaces`, from train's curve_predictions.parquet.
+def read_curve_predictions(path: str | Path, spaces: list[str], action: str | None = None, *,
+                           params: Mapping[str, Any] | None = None) -> dict[str, PartArrays]:
+    """part ("test", "unseen") -> PartArrays of `spaces`, from train's curve_predictions.parquet
+    (made for `action` with `params`, train's stamp, where given).
 
     An empty file (no curve: too few balanced scenes) gives {}; a part absent from the file is
     left out. A space without fits, or fits that do not cover every (size, repeat, scene) of
     their part once, is an ArtifactError naming the file.
     """
-    table = read_table(path, CURVE_PREDICTIONS_SCHEMA, action=action)
+    table = read_table(path, CURVE_PREDICTIONS_SCHEMA, params=params, action=action)
     if table.num_rows == 0:
         return {}
     columns = {c: table.column(c).to_numpy(zero_copy_only=False) for c in table.column_names
