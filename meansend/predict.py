@@ -116,7 +116,7 @@ def scene_features(other: np.ndarray, toy: np.ndarray, config: FeaturizeConfig) 
                        "role": pa.array(roles, pa.string()),
                        **{c: pa.array(xyz[:, i], pa.float32()) for i, c in enumerate("xyz")}},
                       schema=POINTS_SCHEMA)
-    trials = pa.table({"scene_id": [0], "success": [False], "relation": [""]},
+    trials = pa.table({"scene_id": [0], "success": [False], "relation": [""], "failure": [""]},
                       schema=TRIALS_COLUMNS)
     table, _, dropped = featurize(trials, points, config, workers=1, points_source="clouds")
     if dropped:  # check_cloud refuses what featurize would drop: this is a guard, not a path

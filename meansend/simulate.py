@@ -32,6 +32,8 @@ _vec3 = pa.list_(pa.float64(), 3)
 _quat = pa.list_(pa.float64(), 4)
 _rgb = pa.list_(pa.uint8(), 3)
 
+UNSETTLED = "unsettled"  # the failure kind of a scene that never came to rest: the arm did not act
+
 TRIALS_SCHEMA = pa.schema([
     pa.field("scene_id", pa.int64(), nullable=False),
     pa.field("seed", pa.int64(), nullable=False),
@@ -114,7 +116,7 @@ def run_trial(sim: Simulator, job: SimulateJob, scene_id: int) -> TrialResult:
     else:
         zero = np.zeros(3)
         tcp = scene.arm.tcp()
-        outcome = Outcome(False, "unsettled", zero, 0.0, zero, tcp[0], tcp[1])
+        outcome = Outcome(False, UNSETTLED, zero, 0.0, zero, tcp[0], tcp[1])
     sim.trace = None
     t2 = time.process_time()
     row = {

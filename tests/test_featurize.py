@@ -24,6 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 TRIALS = pa.schema([pa.field("scene_id", pa.int64(), nullable=False),
                     pa.field("success", pa.bool_(), nullable=False),
                     pa.field("relation", pa.string(), nullable=False),
+                    pa.field("failure", pa.string(), nullable=False),
                     pa.field("placement", pa.string(), nullable=False)])
 
 
@@ -33,10 +34,13 @@ def scenes(n: int = 5):
     return {i: synthetic_scene(rng, RELATIONS[i % 3], 200, 120) for i in range(n)}
 
 
-def write_inputs(directory: Path, clouds, params: Path | None = None) -> tuple[Path, Path]:
+def write_inputs(directory: Path, clouds, params: Path | None = None,
+                 unsettled: tuple[int, ...] = ()) -> tuple[Path, Path]:
     trials = pa.table({"scene_id": pa.array(list(clouds), pa.int64()),
-                       "success": pa.array([i % 2 == 0 for i in clouds]),
+                       "success": pa.array([i % 2 == 0 and i not in unsettled for i in clouds]),
                        "relation": pa.array([RELATIONS[i % 3] for i in clouds]),
+                       "failure": pa.array(["unsettled" if i in unsettled else
+                                            "none" if i % 2 == 0 else "no_effect" for i in clouds]),
                        "placement": pa.array(["random"] * len(clouds))}, schema=TRIALS)
     ids, roles, xyz = [], [], []
     for i, (a, b) in clouds.items():

@@ -177,6 +177,26 @@ def test_nan_points_drop_the_scene_with_its_reason(tmp_path, tiny_params):
     assert dropped == {"1": "toy: 7 non-finite points"}
 
 
+def test_a_scene_that_never_settled_is_dropped_with_its_reason_not_learned(tmp_path, tiny_params):
+    from test_featurize import scenes, write_inputs
+
+    from meansend import simulate
+    from meansend.features import table
+
+    assert table.UNSETTLED == simulate.UNSETTLED  # featurize does not import simulate
+    trials, points = write_inputs(tmp_path, scenes(5), tiny_params, unsettled=(2, 4))
+    out = tmp_path / "features.parquet"
+    stage = load_stage("featurize")
+    stage.run_stage(stage.main, stage.parser(), [
+        "--params", str(tiny_params), "--action", "pull", "--trials", str(trials),
+        "--points", str(points), "--out", str(out), "--rerun", str(tmp_path / "rerun"),
+        "--workers", "1"])
+    kept = read_table(out, pa.schema([pa.field("scene_id", pa.int64())]))
+    assert kept.column("scene_id").to_pylist() == [0, 1]  # 3 has no toy points; 2 and 4 unsettled
+    dropped = json.loads(pq.read_schema(out).metadata[b"meansend.dropped"])
+    assert dropped == {"2": table.UNSETTLED_REASON, "4": table.UNSETTLED_REASON}
+
+
 def test_duplicate_trials_are_an_error_in_featurize(tmp_path, tiny_params, capsys):
     from test_featurize import TRIALS, scenes, write_inputs
 

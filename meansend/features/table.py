@@ -32,8 +32,14 @@ TRIALS_COLUMNS = pa.schema([
     pa.field("scene_id", pa.int64(), nullable=False),
     pa.field("success", pa.bool_(), nullable=False),
     pa.field("relation", pa.string(), nullable=False),
+    pa.field("failure", pa.string(), nullable=False),
 ])
 """The columns of `meansend.simulate.TRIALS_SCHEMA` that featurize reads."""
+# The failure kind of a scene that never came to rest (`meansend.simulate.UNSETTLED`, not
+# imported: simulate brings pybullet): the arm did not act, so its "failure" is no outcome of
+# the action, and featurize drops the scene with this reason instead of learning it.
+UNSETTLED = "unsettled"
+UNSETTLED_REASON = "unsettled: the scene never came to rest, so the action was not tried"
 
 # How features.parquet is stored (pyarrow's Parquet writer options): the floats with their
 # bytes split into streams of like bytes (exponents together, mantissas apart), which zstd
@@ -105,7 +111,8 @@ def featurize(trials: pa.Table, points: pa.Table, config: FeaturizeConfig, *, wo
 
     trials: TRIALS_COLUMNS at least; points: POINTS_SCHEMA. A scene of `points` unknown to
     `trials`, or a scene id twice in `trials`, is an ArtifactError; a scene with one role
-    missing is skipped (and logged); one with non-finite points is dropped with its reason.
+    missing is skipped (and logged); one with non-finite points, or one that never settled
+    (`UNSETTLED`), is dropped with its reason.
     """
     scenes, missing = scene_clouds(points, points_source)
     scenes, unusable = unusable_clouds(scenes)
@@ -114,13 +121,21 @@ def featurize(trials: pa.Table, points: pa.Table, config: FeaturizeConfig, *, wo
     trial_ids = trials.column("scene_id").to_numpy()
     unique_ids(trials_source, trial_ids)
     index = {int(s): i for i, s in enumerate(trial_ids)}
-    strays = [s for s in sorted([*(s.scene_id for s in scenes), *missing]) if s not in index]
+    strays = [s for s in sorted([*(s.scene_id for s in scenes), *unusable, *missing])
+              if s not in index]
     if strays:
         raise ArtifactError(f"{points_source}: scene {strays[0]} is not in the trials table")
+    failure = trials.column("failure").to_pylist()
+    unsettled = [s.scene_id for s in scenes if failure[index[s.scene_id]] == UNSETTLED]
+    if unsettled:
+        log.warning("%s: %d scenes dropped: %s (scene %d first)", trials_source, len(unsettled),
+                    UNSETTLED_REASON, unsettled[0])
+        unusable = dict(sorted({**unusable, **dict.fromkeys(unsettled, UNSETTLED_REASON)}.items()))
+        scenes = [s for s in scenes if s.scene_id not in unusable]
     absent = len(index) - len(scenes) - len(missing) - len(unusable)
     if missing or absent or unusable:
         log.info("skipped %d trials: %d without points (dropped by segment), %d with one "
-                 "object's points missing, %d with non-finite points",
+                 "object's points missing, %d with non-finite points or unsettled",
                  absent + len(missing) + len(unusable), absent, len(missing), len(unusable))
     workers = pool_size(workers, len(scenes), SCENES_PER_WORKER)
     threads = max(1, (os.cpu_count() or 1) // workers)
