@@ -36,9 +36,97 @@ def params_hash(params: Mapping[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+class _Swap:
+    """A finished temporary file or folder and the target it replaces (`commit`), or is
+    removed instead of (`discard`)."""
+
+    def __init__(self, tmp: Path, path: Path, folder: bool) -> None:
+        self.tmp, self.path, self.folder = tmp, path, folder
+
+    def check(self) -> None:
+        """What would make the rename fail, found before any rename of a group is done."""
+        if not self.folder and self.path.is_dir():
+            raise IsADirectoryError(21, "Is a directory")
+
+    def commit(self) -> None:
+        if not self.folder:
+            os.replace(self.tmp, self.path)
+            return
+        old = None
+        try:
+            if self.path.exists():
+                old = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.", suffix=".old",
+                                            dir=self.path.parent))
+                os.replace(self.path, old / self.path.name)
+            os.replace(self.tmp, self.path)
+        except OSError:
+            if old is not None:  # the earlier folder back where it was, and no .old folder left
+                if (old / self.path.name).exists() and not self.path.exists():
+                    os.replace(old / self.path.name, self.path)
+                shutil.rmtree(old, ignore_errors=True)
+            raise
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+
+    def discard(self) -> None:
+        if self.folder:
+            shutil.rmtree(self.tmp, ignore_errors=True)
+        else:
+            self.tmp.unlink(missing_ok=True)
+
+
+# The swaps of the `written_together` block in progress (None: none is), in the order their
+# writes finished; process-wide, so that a stage's threads write into the same group.
+_pending: list[_Swap] | None = None
+
+
+@contextmanager
+def written_together() -> Iterator[None]:
+    """Every `atomic_path` and `atomic_dir` write that finishes inside the block replaces its
+    target only when the block ends without an error, all together, in the order they
+    finished; on an error or an interrupt none does and their temporary files are removed.
+
+    `run_stage` runs every stage inside one, so that a stage that fails after writing some
+    of its outputs keeps all of the previous run's, not a mix of two runs. Nested blocks
+    join the outermost. A rename the filesystem refuses when the block ends (checked for
+    each first: a folder where a file goes) is an ArtifactError naming its target.
+    """
+    global _pending
+    if _pending is not None:
+        yield
+        return
+    pending: list[_Swap] = []
+    _pending = pending
+    try:
+        yield
+    except BaseException:
+        _pending = None
+        for swap in reversed(pending):
+            swap.discard()
+        raise
+    _pending = None
+    for i, swap in enumerate(pending):
+        try:
+            swap.commit()
+        except OSError as exc:
+            for rest in pending[i:]:
+                rest.discard()
+            raise _write_error(swap.path, exc) from None
+
+
+def _finish(swap: _Swap) -> None:
+    """Rename `swap` into place now, or at the end of the `written_together` block."""
+    if _pending is None:
+        swap.commit()
+    else:
+        swap.check()
+        _pending.append(swap)
+
+
 @contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
-    """Yield a temporary path beside `path`; on success it replaces `path`, on error it is removed.
+    """Yield a temporary path beside `path`; on success it replaces `path` (at the end of a
+    `written_together` block, if in one), on error it is removed.
 
     A write the filesystem refuses (no space, no permission, a read-only mount) is an
     ArtifactError naming `path`, and the previous file is left as it was.
@@ -53,7 +141,7 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     try:
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp's 0600 would make artifacts private to one user
         yield Path(tmp)
-        os.replace(tmp, path)
+        _finish(_Swap(Path(tmp), path, folder=False))
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)
         raise _write_error(path, exc) from None
@@ -65,29 +153,20 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
 @contextmanager
 def atomic_dir(path: str | Path) -> Iterator[Path]:
     """Yield a temporary folder beside `path`; on success it replaces the folder `path` whole
-    (no file of an earlier run is left in it), on error it is removed and `path` is kept."""
+    (no file of an earlier run is left in it; at the end of a `written_together` block, if in
+    one), on error it is removed and `path` is kept."""
     path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent))
     except OSError as exc:
         raise _write_error(path, exc) from None
-    old = None
     try:
         os.chmod(tmp, 0o777 & ~_umask())
         yield tmp
-        if path.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".old", dir=path.parent))
-            os.replace(path, old / path.name)
-        os.replace(tmp, path)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+        _finish(_Swap(tmp, path, folder=True))
     except OSError as exc:
         shutil.rmtree(tmp, ignore_errors=True)
-        if old is not None:  # the earlier folder back where it was, and no .old folder left
-            if (old / path.name).exists() and not path.exists():
-                os.replace(old / path.name, path)
-            shutil.rmtree(old, ignore_errors=True)
         raise _write_error(path, exc) from None
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)

@@ -13,7 +13,13 @@ from typing import Any
 import numpy as np
 import pyarrow.compute as pc
 
-from meansend.artifacts import check_stamp, read_metadata, read_table, schema_version
+from meansend.artifacts import (
+    check_stamp,
+    read_metadata,
+    read_table,
+    schema_version,
+    written_together,
+)
 from meansend.capture import write_capture
 from meansend.clouds import write_cloud
 from meansend.config import Config, stamp_params
@@ -78,10 +84,11 @@ def export_scene(scene_id: int, out: str | Path, *, trials: str | Path, frames: 
     if image is None:
         raise ArtifactError(f"{frames}: no frame of scene {scene_id}")
     written = []
-    for role, cloud in clouds.items():
-        for suffix in CLOUD_FORMATS:
-            write_cloud(out / f"{role}.{suffix}", cloud)
-            written.append(out / f"{role}.{suffix}")
-    colours = {role: trial[f"{role}_color"] for role in ROLES}
-    written.extend(write_capture(out, image.depth, image.colour, camera, colours).values())
+    with written_together():  # the ten files replace an earlier export's all at once, or none
+        for role, cloud in clouds.items():
+            for suffix in CLOUD_FORMATS:
+                write_cloud(out / f"{role}.{suffix}", cloud)
+                written.append(out / f"{role}.{suffix}")
+        colours = {role: trial[f"{role}_color"] for role in ROLES}
+        written.extend(write_capture(out, image.depth, image.colour, camera, colours).values())
     return written

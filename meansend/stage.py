@@ -38,7 +38,9 @@ def run_stage(main: Callable[[argparse.Namespace], None], parser: argparse.Argum
               argv: list[str] | None = None, *, worker_modules: Sequence[str] = ()) -> None:
     """Parse `argv`, run `main(args)`; a MeansendError becomes one line on stderr and exit status 2.
 
-    A bug (any other exception) keeps its traceback and exit status 1. `worker_modules`: what
+    A bug (any other exception) keeps its traceback and exit status 1. `main` runs inside
+    `meansend.artifacts.written_together`: its outputs replace the previous run's when it
+    returns, all of them, or, on any failure or interrupt, none. `worker_modules`: what
     the stage's pool workers import (the module of the function they run); given, with more
     than one worker and the local executor, a fork server is started with them before `main`
     (`meansend.parallel.start_fork_server`). A stage script's `__main__` block gives them; a
@@ -57,7 +59,10 @@ def run_stage(main: Callable[[argparse.Namespace], None], parser: argparse.Argum
         where = executor()  # a bad MEANSEND_EXECUTOR fails before any work
         if worker_modules and (getattr(args, "workers", None) or 1) > 1 and where == "local":
             start_fork_server(worker_modules)
-        main(args)
+        from meansend.artifacts import written_together  # after the fork server: pyarrow
+
+        with written_together():  # every output replaced at the end, or none
+            main(args)
     except MeansendError as exc:
         print(f"error: {exc}", file=sys.stderr)
         raise SystemExit(2) from None

@@ -270,6 +270,53 @@ def test_a_refused_folder_rename_keeps_the_old_folder_and_leaves_nothing(tmp_pat
     assert sorted(p.name for p in tmp_path.iterdir()) == ["models"]
 
 
+def test_writes_together_replace_their_targets_all_at_the_end_or_none(tmp_path):
+    from meansend.artifacts import written_together
+
+    a, b, folder = tmp_path / "a.json", tmp_path / "b.json", tmp_path / "models"
+    for path in (a, b):
+        path.write_text("earlier")
+    with pytest.raises(RuntimeError), written_together():
+        write_text(a, "this run")
+        assert a.read_text() == "earlier"  # not yet: at the end of the block
+        with atomic_dir(folder) as tmp:
+            write_text(tmp / "card.json", "this run")
+        raise RuntimeError("the stage failed after its first outputs")
+    assert a.read_text() == b.read_text() == "earlier" and not folder.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "b.json"]  # no temporary
+    with written_together():
+        write_text(a, "this run")
+        with atomic_dir(folder) as tmp:
+            write_text(tmp / "card.json", "this run")  # inside a folder written together
+        write_text(b, "this run")
+    assert a.read_text() == b.read_text() == (folder / "card.json").read_text() == "this run"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "b.json", "models"]
+
+
+def test_a_stage_that_fails_after_its_first_output_keeps_every_earlier_one(tmp_path, tiny_params,
+                                                                         capsys):
+    from test_featurize import scenes, write_inputs
+
+    trials, points = write_inputs(tmp_path, scenes(4), tiny_params)
+    out = tmp_path / "features.parquet"
+    out.write_bytes(b"the previous run's features")
+    blocker = tmp_path / "rerun"
+    blocker.write_text("a file where the Rerun layers' folder goes")
+    # featurize writes features.parquet, then its Rerun layer, which cannot be made
+    stage = load_stage("featurize")
+    with pytest.raises(SystemExit) as exit_info:
+        stage.run_stage(stage.main, stage.parser(), [
+            "--params", str(tiny_params), "--action", "pull", "--trials", str(trials),
+            "--points", str(points), "--out", str(out), "--rerun", str(blocker / "featurize"),
+            "--workers", "1"])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"error: {blocker / 'featurize'}: cannot write (File exists)"], err
+    assert out.read_bytes() == b"the previous run's features"  # replaced before: a mix of runs
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "features.parquet", "points.parquet", "rerun", "trials.parquet"]  # no temporary file
+
+
 def test_a_rerun_layer_that_cannot_be_written_is_one_line(tmp_path):
     from meansend.recording import rerun_layer
 
