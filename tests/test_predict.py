@@ -370,6 +370,13 @@ def test_bad_clouds_are_one_line_errors_naming_the_file(pipeline, capsys, tmp_pa
         line = one_line_error(pipeline, capsys, "--toy", str(tmp_path / name), "--other", other,
                               "--action", ACTION)
         assert str(tmp_path / name) in line and message in line, line
+    # one cloud given for both objects (another format of the same points too)
+    np.save(tmp_path / "other-again.npy", np.load(other))
+    for toy_file in (other, str(tmp_path / "other-again.npy")):
+        line = one_line_error(pipeline, capsys, "--toy", toy_file, "--other", other,
+                              "--action", ACTION)
+        assert line.startswith(f"error: {toy_file}: the toy's cloud holds the same points as "
+                               f"{other}"), line
 
 
 def test_bad_models_actions_and_spaces_are_one_line_errors(pipeline, capsys, tmp_path):
