@@ -94,3 +94,18 @@ def test_a_damaged_layer_is_named_not_skipped(tmp_path, damage, message):
         open_viewer("lift", scene=0, rerun_dir=str(tmp_path), save=str(merged))
     assert str(info.value).startswith(f"{layer}: {message}"), info.value
     assert not merged.exists()
+
+
+@pytest.mark.parametrize("source", [("pour", 0), ("lift", 1)])
+def test_a_layer_of_another_action_or_scene_is_named_not_merged(tmp_path, source):
+    # the viewer would show it as a second recording, and `rrd merge` merge both into one file
+    _layers(tmp_path)
+    layer = tmp_path / "segment" / "lift" / "scene-0.rrd"
+    with open_recording(*source, layer) as rec:  # copied in from pour's layer, or scene 1's
+        rec.log("world/points/toy", rr.Points3D([[0.0, 0.0, 0.0]]), static=True)
+    merged = tmp_path / "lift.rrd"
+    with pytest.raises(MeansendError) as info:
+        open_viewer("lift", scene=0, rerun_dir=str(tmp_path), save=str(merged))
+    assert str(info.value).startswith(
+        f"{layer}: holds recording {recording_id(*source)!r}, not 'meansend/lift/scene-0'"), info.value
+    assert not merged.exists()

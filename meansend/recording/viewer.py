@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from meansend.errors import MeansendError
-from meansend.recording import APPLICATION_ID
+from meansend.recording import APPLICATION_ID, recording_id
 
 log = logging.getLogger(__name__)
 
@@ -24,6 +24,8 @@ LAYOUT_FILE = "layout.rbl"  # the viewer layout, written beside the stages' fold
 # The stream header every .rrd that rerun-sdk 0.41 writes starts with. `rerun rrd merge` and
 # `rrd verify` pass over a file without it (garbage, an empty file) as holding nothing.
 RRD_MAGIC = b"RRF2"
+# Where the first message, the store's header naming its recording id, lies (56 bytes in).
+HEADER_BYTES = 512
 
 
 def recording_files(rerun_dir: str | Path, action: str, scene: int | None = None) -> list[Path]:
@@ -40,18 +42,22 @@ def recording_files(rerun_dir: str | Path, action: str, scene: int | None = None
 def check_recordings(files: list[Path], rerun: str) -> None:
     """A MeansendError naming the first of `files` that is no whole Rerun recording: not one
     at all (checked here), or cut short (`rerun rrd verify`), which the viewer and `rrd merge`
-    would skip with no more than a line in their log."""
+    would skip with no more than a line in their log; or one of another scene or action than
+    its name says (which they would show, or merge, as a second recording)."""
+    heads = []
     for path in files:
         try:
             with open(path, "rb") as f:
-                head = f.read(len(RRD_MAGIC))
+                heads.append(f.read(HEADER_BYTES))
         except OSError as exc:
             raise MeansendError(f"{path}: cannot read ({exc.strerror or exc})") from None
-        if head != RRD_MAGIC:
+        if heads[-1][:len(RRD_MAGIC)] != RRD_MAGIC:
             raise MeansendError(f"{path}: not a Rerun recording (run the stage that wrote it again)")
     result = _verify(rerun, files)
     verified = re.search(r"(\d+) files? verified", result.stdout + result.stderr)
     if result.returncode == 0 and verified and int(verified[1]) == len(files):
+        for path, head in zip(files, heads, strict=True):
+            check_recording_id(path, head)
         return
     for line in (result.stdout + result.stderr).splitlines():
         named = re.match(r'^"(.+?)": (.+)$', line.strip())
@@ -66,6 +72,23 @@ def check_recordings(files: list[Path], rerun: str) -> None:
                                 "that wrote it again)")
     last = (result.stdout + result.stderr).strip().splitlines()[-1:]
     raise MeansendError(f"rerun rrd verify: {' '.join(last) or 'failed'} ({len(files)} recordings)")
+
+
+def check_recording_id(path: Path, head: bytes) -> None:
+    """The recording id in the store header at the start of `path` (`head`, its first bytes)
+    must be the one its place names: `<stage>/<action>/scene-<id>.rrd` holds
+    `recording_id(action, id)`; else a MeansendError naming the file and what it holds."""
+    name = re.fullmatch(r"scene-(\d+)\.rrd", path.name)
+    if name is None:
+        return
+    expected = recording_id(path.parent.name, int(name[1]))
+    # a protobuf string: its length in the byte before it (one byte, under 128)
+    start = head.find(f"{APPLICATION_ID}/".encode())
+    found = head[start:start + head[start - 1]].decode(errors="replace") if start > 0 else None
+    if found != expected:
+        holds = f"recording {found!r}" if found else "no meansend recording id"
+        raise MeansendError(f"{path}: holds {holds}, not {expected!r} (copied from another "
+                            "action's or scene's layer? run the stage that writes it again)")
 
 
 def _verify(rerun: str, files: list[Path]) -> subprocess.CompletedProcess:
