@@ -38,35 +38,64 @@ def params_hash(params: Mapping[str, Any]) -> str:
 
 class _Swap:
     """A finished temporary file or folder and the target it replaces (`commit`), or is
-    removed instead of (`discard`)."""
+    removed instead of (`discard`). In a group, `commit` keeps what it replaced aside until
+    `settle`, so that `undo` can put it back."""
 
     def __init__(self, tmp: Path, path: Path, folder: bool) -> None:
         self.tmp, self.path, self.folder = tmp, path, folder
+        self.aside: Path | None = None  # the replaced file, or a folder holding the replaced one
 
     def check(self) -> None:
         """What would make the rename fail, found before any rename of a group is done."""
         if not self.folder and self.path.is_dir():
             raise IsADirectoryError(21, "Is a directory")
 
-    def commit(self) -> None:
-        if not self.folder:
-            os.replace(self.tmp, self.path)
+    def commit(self, *, undoable: bool = False) -> None:
+        """Put the temporary in place of the target; on a failure, the target as it was."""
+        if not self.folder and not undoable:
+            os.replace(self.tmp, self.path)  # one rename: the target is never missing
             return
-        old = None
         try:
             if self.path.exists():
-                old = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.", suffix=".old",
-                                            dir=self.path.parent))
-                os.replace(self.path, old / self.path.name)
+                if self.folder:
+                    self.aside = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.",
+                                                       suffix=".old", dir=self.path.parent))
+                    os.replace(self.path, self.aside / self.path.name)
+                else:
+                    fd, aside = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=".old",
+                                                 dir=self.path.parent)
+                    os.close(fd)
+                    self.aside = Path(aside)
+                    os.replace(self.path, self.aside)
             os.replace(self.tmp, self.path)
-        except OSError:
-            if old is not None:  # the earlier folder back where it was, and no .old folder left
-                if (old / self.path.name).exists() and not self.path.exists():
-                    os.replace(old / self.path.name, self.path)
-                shutil.rmtree(old, ignore_errors=True)
+        except BaseException:
+            self._restore()
             raise
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+        if not undoable:
+            self.settle()
+
+    def undo(self) -> None:
+        """After `commit`: the new file or folder back to its temporary path, the old in place."""
+        if self.path.exists() and not self.tmp.exists():
+            os.replace(self.path, self.tmp)
+        self._restore()
+
+    def _restore(self) -> None:
+        if self.aside is None:
+            return
+        old = self.aside / self.path.name if self.folder else self.aside
+        if old.exists() and not self.path.exists():
+            os.replace(old, self.path)
+        self.settle()
+
+    def settle(self) -> None:
+        """Remove what `commit` set aside (nothing, once it is back in place)."""
+        if self.aside is not None:
+            if self.folder:
+                shutil.rmtree(self.aside, ignore_errors=True)
+            else:
+                self.aside.unlink(missing_ok=True)
+            self.aside = None
 
     def discard(self) -> None:
         if self.folder:
@@ -87,9 +116,11 @@ def written_together() -> Iterator[None]:
     finished; on an error or an interrupt none does and their temporary files are removed.
 
     `run_stage` runs every stage inside one, so that a stage that fails after writing some
-    of its outputs keeps all of the previous run's, not a mix of two runs. Nested blocks
-    join the outermost. A rename the filesystem refuses when the block ends (checked for
-    each first: a folder where a file goes) is an ArtifactError naming its target.
+    of its outputs keeps all of the previous run's, not a mix of two runs. A rename the
+    filesystem refuses when the block ends (a folder where a file goes is found when its
+    write finishes), or an interrupt while they are done, puts back every target already
+    replaced, and a refused one is an ArtifactError naming its target. Nested blocks join the
+    outermost: their writes wait for its end, and its failure undoes them too.
     """
     global _pending
     if _pending is not None:
@@ -105,13 +136,32 @@ def written_together() -> Iterator[None]:
             swap.discard()
         raise
     _pending = None
-    for i, swap in enumerate(pending):
-        try:
-            swap.commit()
-        except OSError as exc:
-            for rest in pending[i:]:
-                rest.discard()
-            raise _write_error(swap.path, exc) from None
+    done: list[_Swap] = []
+    try:
+        for swap in pending:
+            swap.commit(undoable=True)
+            done.append(swap)
+    except BaseException as exc:
+        for swap in reversed(done):
+            try:
+                swap.undo()
+            except OSError:
+                pass  # the rest are still put back
+        for swap in reversed(pending):
+            swap.discard()
+        if isinstance(exc, OSError):
+            raise _write_error(_named(pending[len(done)].path, pending), exc) from None
+        raise
+    for swap in done:
+        swap.settle()
+
+
+def _named(path: Path, pending: list[_Swap]) -> Path:
+    """`path` as its user knows it: inside a pending folder's temporary, under its target."""
+    for swap in pending:
+        if swap.folder and swap.tmp in path.parents:
+            return swap.path / path.relative_to(swap.tmp)
+    return path
 
 
 def _finish(swap: _Swap) -> None:
@@ -121,6 +171,13 @@ def _finish(swap: _Swap) -> None:
     else:
         swap.check()
         _pending.append(swap)
+
+
+def _forget(folder: Path) -> None:
+    """Drop the pending writes inside `folder`, a temporary folder being removed: a caller
+    that catches the folder's failure must not see them renamed at the end of the block."""
+    if _pending is not None:
+        _pending[:] = [s for s in _pending if folder not in s.tmp.parents]
 
 
 @contextmanager
@@ -166,9 +223,11 @@ def atomic_dir(path: str | Path) -> Iterator[Path]:
         yield tmp
         _finish(_Swap(tmp, path, folder=True))
     except OSError as exc:
+        _forget(tmp)
         shutil.rmtree(tmp, ignore_errors=True)
         raise _write_error(path, exc) from None
     except BaseException:
+        _forget(tmp)
         shutil.rmtree(tmp, ignore_errors=True)
         raise
 

@@ -64,6 +64,7 @@ def export_scene(scene_id: int, out: str | Path, *, trials: str | Path, frames: 
             return None
         if action is None:
             raise ValueError("export_scene: checking the params needs the action")
+        cfg.action(action)  # an action params.yaml does not have: one line naming it
         return stamp_params(cfg, stage, action)
 
     out = Path(out)
@@ -84,7 +85,9 @@ def export_scene(scene_id: int, out: str | Path, *, trials: str | Path, frames: 
     if image is None:
         raise ArtifactError(f"{frames}: no frame of scene {scene_id}")
     written = []
-    with written_together():  # the ten files replace an earlier export's all at once, or none
+    # the ten files replace an earlier export's all at once, or none (at the end of the
+    # caller's `written_together` block if in one)
+    with written_together():
         for role, cloud in clouds.items():
             for suffix in CLOUD_FORMATS:
                 write_cloud(out / f"{role}.{suffix}", cloud)

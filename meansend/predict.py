@@ -71,7 +71,7 @@ def scene_from_clouds(toy: str | Path, other: str | Path, *, workspace_radius: f
         if camera_pose is not None:
             points = camera_pose.to_robot(points)
         clouds[role] = check_cloud(points, str(path), workspace_radius, min_points)
-    if np.array_equal(clouds["other"], clouds["toy"]):  # one file given twice, say
+    if np.array_equal(*(np.unique(c, axis=0) for c in clouds.values())):  # one file twice, say
         raise CloudError(f"{toy}: the toy's cloud holds the same points as {other}, the other "
                          "object's (give each object's own cloud)")
     return Scene(clouds)

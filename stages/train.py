@@ -68,7 +68,7 @@ def main(args: argparse.Namespace) -> None:
     featurize = section_hash_input(cfg, "featurize")
     card = save_models(args.models, final, action=args.action, spaces=train.spaces, train=train,
                        features=features, n_train=len(pool), featurize=featurize["featurize"],
-                       params=params_hash({**params, **featurize}),
+                       params=params_hash(params),  # train's stamp: its featurize section too
                        default=default_space(curve, train.spaces, list(final)), scores=scores)
     write_json(args.calibration, {"action": args.action, "method": train.calibration,
                                   "default_space": card["default_space"], "spaces": scores})

@@ -10,6 +10,7 @@ naming the path, and the previous file stays.
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pyarrow as pa
@@ -184,7 +185,10 @@ def test_a_scene_that_never_settled_is_dropped_with_its_reason_not_learned(tmp_p
     from meansend.features import table
 
     assert table.UNSETTLED == simulate.UNSETTLED  # featurize does not import simulate
-    trials, points = write_inputs(tmp_path, scenes(5), tiny_params, unsettled=(2, 4))
+    clouds = scenes(6)
+    other, toy = clouds[5]
+    clouds[5] = (other, np.vstack([toy, [[np.nan, 0.0, 0.0]]]))  # and a NaN point
+    trials, points = write_inputs(tmp_path, clouds, tiny_params, unsettled=(2, 3, 4, 5))
     out = tmp_path / "features.parquet"
     stage = load_stage("featurize")
     stage.run_stage(stage.main, stage.parser(), [
@@ -192,9 +196,10 @@ def test_a_scene_that_never_settled_is_dropped_with_its_reason_not_learned(tmp_p
         "--points", str(points), "--out", str(out), "--rerun", str(tmp_path / "rerun"),
         "--workers", "1"])
     kept = read_table(out, pa.schema([pa.field("scene_id", pa.int64())]))
-    assert kept.column("scene_id").to_pylist() == [0, 1]  # 3 has no toy points; 2 and 4 unsettled
+    assert kept.column("scene_id").to_pylist() == [0, 1]
+    # recorded as unsettled whatever else holds: 3 has no toy points, 5 a NaN point
     dropped = json.loads(pq.read_schema(out).metadata[b"meansend.dropped"])
-    assert dropped == {"2": table.UNSETTLED_REASON, "4": table.UNSETTLED_REASON}
+    assert dropped == dict.fromkeys(["2", "3", "4", "5"], table.UNSETTLED_REASON)
 
 
 def test_duplicate_trials_are_an_error_in_featurize(tmp_path, tiny_params, capsys):
@@ -291,6 +296,55 @@ def test_writes_together_replace_their_targets_all_at_the_end_or_none(tmp_path):
         write_text(b, "this run")
     assert a.read_text() == b.read_text() == (folder / "card.json").read_text() == "this run"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "b.json", "models"]
+
+
+@pytest.mark.parametrize("stop", [PermissionError(13, "Permission denied"), KeyboardInterrupt()])
+@pytest.mark.parametrize("refused", [1, 2, 3, 4, 5, 6])  # each rename at the end, in turn
+def test_a_rename_refused_or_interrupted_at_the_end_puts_back_every_earlier_one(
+        tmp_path, monkeypatch, stop, refused):
+    import os
+
+    from meansend.artifacts import written_together
+
+    a, b, folder = tmp_path / "a.json", tmp_path / "b.json", tmp_path / "models"
+    write_text(a, "earlier")
+    with atomic_dir(folder) as tmp:
+        write_text(tmp / "card.json", "earlier")
+    calls, replace = [], os.replace
+
+    def flaky(src, dst):
+        calls.append(src)
+        if len(calls) == refused:
+            raise stop
+        return replace(src, dst)
+
+    expected = ArtifactError if isinstance(stop, OSError) else KeyboardInterrupt
+    with pytest.raises(expected) as info, written_together():
+        write_text(a, "this run")
+        with atomic_dir(folder) as tmp:
+            write_text(tmp / "card.json", "this run")
+        write_text(b, "this run")  # a new file
+        monkeypatch.setattr(os, "replace", flaky)  # the renames at the end of the block
+    monkeypatch.setattr(os, "replace", replace)
+    assert len(calls) >= refused
+    if expected is ArtifactError:  # the target named as the stage names it, not a temporary
+        assert re.fullmatch(rf"{tmp_path}/(a\.json|models/card\.json|models|b\.json): cannot "
+                            r"write \(Permission denied\)", str(info.value)), info.value
+    assert a.read_text() == "earlier" and (folder / "card.json").read_text() == "earlier"
+    assert not b.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json", "models"]  # nothing aside
+    assert [p.name for p in folder.iterdir()] == ["card.json"]
+
+
+def test_a_folder_that_failed_and_was_caught_leaves_nothing_to_rename(tmp_path):
+    from meansend.artifacts import written_together
+
+    with written_together():
+        with pytest.raises(RuntimeError), atomic_dir(tmp_path / "layer") as tmp:
+            write_text(tmp / "scene-0.rrd", "half of a layer")
+            raise RuntimeError("the layer failed, and its caller goes on")
+        write_text(tmp_path / "report.json", "{}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["report.json"]
 
 
 def test_a_stage_that_fails_after_its_first_output_keeps_every_earlier_one(tmp_path, tiny_params,

@@ -371,7 +371,7 @@ def test_bad_clouds_are_one_line_errors_naming_the_file(pipeline, capsys, tmp_pa
                               "--action", ACTION)
         assert str(tmp_path / name) in line and message in line, line
     # one cloud given for both objects (another format of the same points too)
-    np.save(tmp_path / "other-again.npy", np.load(other))
+    np.save(tmp_path / "other-again.npy", np.load(other)[::-1])  # in another order too
     for toy_file in (other, str(tmp_path / "other-again.npy")):
         line = one_line_error(pipeline, capsys, "--toy", toy_file, "--other", other,
                               "--action", ACTION)

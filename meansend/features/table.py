@@ -107,7 +107,7 @@ def featurize(trials: pa.Table, points: pa.Table, config: FeaturizeConfig, *, wo
               points_source: str = "points", trials_source: str = "trials"
               ) -> tuple[pa.Table, list[SceneClouds], dict[int, str]]:
     """The features table (`features_schema(config)`, ascending scene id), its scenes, and
-    the scenes dropped for unusable points, with the reason (scene id -> reason).
+    the scenes dropped, with the reason (scene id -> reason): unusable points, or unsettled.
 
     trials: TRIALS_COLUMNS at least; points: POINTS_SCHEMA. A scene of `points` unknown to
     `trials`, or a scene id twice in `trials`, is an ArtifactError; a scene with one role
@@ -125,13 +125,15 @@ def featurize(trials: pa.Table, points: pa.Table, config: FeaturizeConfig, *, wo
               if s not in index]
     if strays:
         raise ArtifactError(f"{points_source}: scene {strays[0]} is not in the trials table")
-    failure = trials.column("failure").to_pylist()
-    unsettled = [s.scene_id for s in scenes if failure[index[s.scene_id]] == UNSETTLED]
+    # every unsettled trial is recorded so, whatever else segment or the points say of it
+    unsettled = sorted(int(trial_ids[i]) for i, failure in
+                       enumerate(trials.column("failure").to_pylist()) if failure == UNSETTLED)
     if unsettled:
         log.warning("%s: %d scenes dropped: %s (scene %d first)", trials_source, len(unsettled),
                     UNSETTLED_REASON, unsettled[0])
         unusable = dict(sorted({**unusable, **dict.fromkeys(unsettled, UNSETTLED_REASON)}.items()))
         scenes = [s for s in scenes if s.scene_id not in unusable]
+        missing = [s for s in missing if s not in unusable]
     absent = len(index) - len(scenes) - len(missing) - len(unusable)
     if missing or absent or unusable:
         log.info("skipped %d trials: %d without points (dropped by segment), %d with one "
