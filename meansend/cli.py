@@ -94,7 +94,7 @@ def _predict(args: argparse.Namespace) -> None:
     import json
 
     from meansend.config import load_params
-    from meansend.predict import check_actions, predict_scene, unfitted_actions
+    from meansend.predict import check_actions, predict_scene, trained_otherwise, unfitted_actions
 
     cfg = load_params(args.params)
     actions = check_actions(args.action, list(cfg.actions))
@@ -112,6 +112,10 @@ def _predict(args: argparse.Namespace) -> None:
     scene = _scene(args, cfg)
     predictions = predict_scene(scene.clouds["other"], scene.clouds["toy"], models=models,
                                 actions=actions, space=args.space)
+    for action in trained_otherwise(models, list(predictions), cfg):
+        print(f"note: {action}: {Path(models) / action} was trained with other params than "
+              f"{args.params}'s (stale, or made elsewhere; `dvc repro` makes this one's): "
+              "predicted with it as trained", file=sys.stderr)
     if args.rerun:
         from meansend.recording.novel import log_novel_scene
 

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
+from meansend.artifacts import params_hash
 from meansend.capture import (
     CaptureClouds,
     capture_clouds,
@@ -33,7 +34,7 @@ from meansend.capture import (
     read_pose,
 )
 from meansend.clouds import CloudError, check_cloud, read_cloud
-from meansend.config import to_dataclass
+from meansend.config import Config, stamp_params, to_dataclass
 from meansend.config.featurize import FeaturizeConfig
 from meansend.config.segment import SegmentConfig
 from meansend.errors import ArtifactError, MeansendError
@@ -221,6 +222,15 @@ def unfitted_actions(models: str | Path, actions: Sequence[str]) -> dict[str, st
             out[action] = "; ".join(sorted(r for r in reasons if isinstance(r, str))) or \
                 "no space was fitted"
     return out
+
+
+def trained_otherwise(models: str | Path, actions: Sequence[str], cfg: Config) -> list[str]:
+    """The actions among `actions` whose models were trained with other params than `cfg`'s:
+    their card's `params_hash` is not train's stamp under `cfg` (`stamp_params`), so the
+    models are not what `dvc repro` with this params.yaml makes (stale, or from elsewhere)."""
+    return [action for action in actions
+            if read_card(Path(models) / action, action=action).get("params_hash")
+            != params_hash(stamp_params(cfg, "train", action))]
 
 
 def check_actions(names: Sequence[str] | None, known: Sequence[str]) -> list[str]:

@@ -557,8 +557,12 @@ def test_by_default_an_action_with_no_fitted_model_is_left_out_with_its_reason(
     code, printed, err = run_cli(tmp_path, "predict", *flags, "--json", capsys=capsys)
     assert code == 0, err
     assert list(json.loads(printed)) == [a for a in actions if a != "lift"]
-    assert err.strip() == ("note: lift: no model to predict with (too few balanced scenes of both "
-                           "outcomes to fit a model), left out")
+    notes = err.strip().splitlines()
+    assert notes[0] == ("note: lift: no model to predict with (too few balanced scenes of both "
+                        "outcomes to fit a model), left out")
+    # pull's models, copied, trained under the small camera's params: not tiny_params' models
+    assert [n.split(":")[1].strip() for n in notes[1:]] == [a for a in actions if a != "lift"]
+    assert all("was trained with other params than" in n for n in notes[1:]), notes
     code, printed, err = run_cli(tmp_path, "predict", *flags, "--space", "pca", "--json",
                                  capsys=capsys)  # a forced space: in no space has lift a model
     assert code == 0 and "lift" not in json.loads(printed) and "note: lift" in err, err
@@ -696,3 +700,20 @@ def test_bad_camera_intrinsics_are_one_line_errors_naming_the_key(small_models, 
                "--camera", str(camera)]
     line = one_line_error(tmp_path, capsys, *small_models[:4], *capture, "--action", ACTION)
     assert f"{camera}: intrinsics.{key}: {message}" in line, line
+
+
+def test_models_trained_with_other_params_are_named_on_stderr(pipeline, capsys, tmp_path):
+    pair = cloud_pair(pipeline)
+    clouds = ["--toy", str(pair / "toy.npy"), "--other", str(pair / "other.npy"),
+              "--action", ACTION]
+    code, out, err = run_cli(pipeline, "predict", *clouds, capsys=capsys)
+    assert code == 0 and err == "", err  # this params.yaml's models: nothing to say
+    other = tmp_path / "params.yaml"  # another seed: the models are not what it makes
+    other.write_text(compose_params(ROOT / "conf", ["profile=tiny", *SMALL, "seed=99"],
+                                    plugins_path=ROOT))
+    code, out_other, err = run_cli(pipeline, "predict", *clouds, "--params", str(other),
+                                   "--models", str(pipeline / "models"), capsys=capsys)
+    assert code == 0 and out_other == out, err  # predicted with the models as trained
+    assert err.strip() == (f"note: {ACTION}: {pipeline / 'models' / ACTION} was trained with "
+                           f"other params than {other}'s (stale, or made elsewhere; `dvc repro` "
+                           "makes this one's): predicted with it as trained")
