@@ -109,3 +109,22 @@ def test_a_layer_of_another_action_or_scene_is_named_not_merged(tmp_path, source
     assert str(info.value).startswith(
         f"{layer}: holds recording {recording_id(*source)!r}, not 'meansend/lift/scene-0'"), info.value
     assert not merged.exists()
+
+
+def test_a_merge_that_fails_leaves_the_earlier_saved_file(tmp_path, monkeypatch):
+    from meansend.recording import viewer
+
+    _layers(tmp_path)
+    fake = tmp_path / "rerun"  # a merge that writes half its output, then fails
+    fake.write_text('#!/bin/sh\nfor a; do last=$a; done\necho half > "$last"\n'
+                    'echo "merge failed: no space left" >&2\nexit 1\n')
+    fake.chmod(0o755)
+    monkeypatch.setattr(viewer, "rerun_executable", lambda: str(fake))
+    monkeypatch.setattr(viewer, "check_recordings", lambda files, rerun: None)
+    saved = tmp_path / "out" / "lift.rrd"
+    saved.parent.mkdir()
+    saved.write_text("an earlier merge")
+    with pytest.raises(MeansendError, match="rerun exited with status 1 merge failed: no space left"):
+        open_viewer("lift", scene=0, rerun_dir=str(tmp_path), save=str(saved))
+    assert saved.read_text() == "an earlier merge"
+    assert [p.name for p in saved.parent.iterdir()] == ["lift.rrd"]  # no temporary file left

@@ -15,6 +15,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+from meansend.artifacts import atomic_path
 from meansend.errors import MeansendError
 from meansend.recording import APPLICATION_ID, recording_id
 
@@ -166,7 +167,15 @@ def open_viewer(action: str, *, scene: int | None = None, rerun_dir: str | None 
         print(shlex.join(command))
         return
     log.info("%s %d recording files of %s", "merging" if save else "opening", len(files), action)
-    result = subprocess.run(command, check=False, capture_output=save is not None, text=True)
+    if save is None:
+        _run(command, capture=False)
+        return
+    with atomic_path(save) as tmp:  # a merge that fails leaves an earlier file at `save` as it was
+        _run([*command[:-1], str(tmp)], capture=True)
+
+
+def _run(command: list[str], *, capture: bool) -> None:
+    result = subprocess.run(command, check=False, capture_output=capture, text=True)
     if result.returncode != 0:
-        detail = (result.stderr or "").strip().splitlines()[-1:] if save is not None else []
+        detail = (result.stderr or "").strip().splitlines()[-1:] if capture else []
         raise MeansendError(f"rerun exited with status {result.returncode} {' '.join(detail)}".strip())
