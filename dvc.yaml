@@ -21,9 +21,11 @@
 # differ from run to run, and no stage reads them (git ignores them; `meansend view` opens them).
 stages:
   # conf/ itself, which DVC cannot see through params.yaml: after an edit of conf/ without
-  # `meansend params`, `dvc status` names this stage and `dvc repro` fails here in one line
+  # `meansend params`, `dvc status` names this stage and `dvc repro` fails here in one line.
+  # Its output's bytes never change; every simulate stage depends on it, so that a targeted
+  # `dvc repro <stage>` runs this check first too, and a new digest reruns nothing else.
   conf:
-    cmd: python stages/conf.py --params params.yaml
+    cmd: python stages/conf.py --params params.yaml --out ${paths.conf}/checked.txt
     deps:
       - stages/conf.py
       - meansend/__init__.py
@@ -37,6 +39,9 @@ stages:
       - conf
     params:
       - conf_digest
+    outs:
+      - ${paths.conf}/checked.txt:
+          persist: true
 
   evaluate:
     cmd: >-

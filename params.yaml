@@ -1,7 +1,8 @@
 profile: default
-conf_digest: 18f7d058e4761091
+conf_digest: 03761a382144043d
 seed: 0
 paths:
+  conf: data/conf
   simulate: data/simulate
   render: data/render
   segment: data/segment

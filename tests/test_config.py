@@ -341,16 +341,20 @@ def test_params_composed_from_another_conf_are_refused(tmp_path, capsys, caplog)
     assert exit_info.value.code == 2
     assert capsys.readouterr().err.strip() == f"error: {expected}"
     check = load_stage("conf")  # the stage that makes dvc status and dvc repro see conf/
+    mark = tmp_path / "data" / "conf" / "checked.txt"
+    argv = ["--params", str(params), "--out", str(mark)]
     with pytest.raises(SystemExit) as exit_info:
-        check.run_stage(check.main, check.parser(), ["--params", str(params)])
+        check.run_stage(check.main, check.parser(), argv)
     assert exit_info.value.code == 2
     assert capsys.readouterr().err.strip() == f"error: {expected}"
+    assert not mark.exists()
     params.write_text(compose_params(conf, ["profile=tiny"], plugins_path=ROOT), encoding="utf-8")
     assert load_params(params).conf_digest == conf_digest(conf) != conf_digest(ROOT / "conf")
     with caplog.at_level(logging.INFO, logger="conf"):
-        check.run_stage(check.main, check.parser(), ["--params", str(params)])
+        check.run_stage(check.main, check.parser(), argv)
     assert f"composed from {conf}/ as it is now (profile tiny, digest {conf_digest(conf)})" \
         in caplog.text
+    assert mark.read_bytes() == check.MARK.encode()  # whatever the digest: nothing below reruns
 
 
 def test_the_conf_stage_refuses_a_params_file_without_conf_beside_it(tmp_path, capsys):
@@ -360,7 +364,8 @@ def test_the_conf_stage_refuses_a_params_file_without_conf_beside_it(tmp_path, c
     shutil.copy(ROOT / "params.yaml", params)
     check = load_stage("conf")
     with pytest.raises(SystemExit) as exit_info:
-        check.run_stage(check.main, check.parser(), ["--params", str(params)])
+        check.run_stage(check.main, check.parser(),
+                        ["--params", str(params), "--out", str(tmp_path / "checked.txt")])
     assert exit_info.value.code == 2
     assert capsys.readouterr().err.strip() == \
         f"error: {tmp_path / 'conf'}/config.yaml: no such file (params.yaml is composed from conf/)"
@@ -369,8 +374,13 @@ def test_the_conf_stage_refuses_a_params_file_without_conf_beside_it(tmp_path, c
 def test_the_conf_stage_depends_on_conf_and_its_digest_alone():
     stage = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]["conf"]
     assert "conf" in stage["deps"] and stage["params"] == ["conf_digest"]
-    assert "outs" not in stage  # nothing can go stale below it: a new digest reruns the check
-    assert [name for name, other in _pipeline().items() if "conf_digest" in
+    # one output, a mark whose bytes never change (a new digest reruns the check alone), that
+    # the first stage of every action's chain depends on, so a targeted repro runs the check
+    assert stage["outs"] == [{"${paths.conf}/checked.txt": {"persist": True}}]
+    stages = _pipeline()
+    assert [name for name, other in stages.items()
+            if "${paths.conf}/checked.txt" in other.get("do", other).get("deps", [])] == ["simulate"]
+    assert [name for name, other in stages.items() if "conf_digest" in
             (other.get("do", other).get("params") or [])] == ["conf"]
 
 

@@ -263,6 +263,12 @@ def test_conf_edited_without_composing_again_fails_dvc_repro(repo):
         assert [line for line in lines if line.startswith("error: ")] == expected, lines
         assert _stages("\n".join(lines)) == ["conf"]
         assert _outputs(path) == before
+        # a targeted repro runs the check first too (every chain starts below it); it had
+        # called train@lift up to date, its params.yaml values being the same
+        lines = _fails(["dvc", "repro", "pipeline/train/dvc.yaml:train@lift"], path)
+        assert [line for line in lines if line.startswith("error: ")] == expected, lines
+        assert _stages("\n".join(lines)) == ["conf"]
+        assert _outputs(path) == before
         # a stage forced to run says the same before it reads anything
         lines = _fails(["dvc", "repro", "--force", "--single-item",
                         "pipeline/balance/dvc.yaml:balance@lift"], path)
