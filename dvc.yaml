@@ -25,7 +25,7 @@ stages:
   # Its output's bytes never change; every simulate stage depends on it, so that a targeted
   # `dvc repro <stage>` runs this check first too, and a new digest reruns nothing else.
   conf:
-    cmd: python stages/conf.py --params params.yaml --out ${paths.conf}/checked.txt
+    cmd: python stages/conf.py --params params.yaml --out ${paths.reports}/conf/checked.txt
     deps:
       - stages/conf.py
       - meansend/__init__.py
@@ -39,9 +39,10 @@ stages:
       - conf
     params:
       - conf_digest
-    outs:
-      - ${paths.conf}/checked.txt:
+    outs:  # in git, as the reports are: a fresh clone has it, and needs no run of this check
+      - ${paths.reports}/conf/checked.txt:
           persist: true
+          cache: false
 
   evaluate:
     cmd: >-

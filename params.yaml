@@ -1,8 +1,7 @@
 profile: default
-conf_digest: 03761a382144043d
+conf_digest: 18f7d058e4761091
 seed: 0
 paths:
-  conf: data/conf
   simulate: data/simulate
   render: data/render
   segment: data/segment

@@ -33,7 +33,6 @@ conf_digest: ${meansend_conf_digest:}
 seed: 0
 
 paths:
-  conf: data/conf              # the stage conf's mark that params.yaml agrees with conf/
   simulate: data/simulate
   render: data/render
   segment: data/segment

@@ -112,10 +112,14 @@ def _predict(args: argparse.Namespace) -> None:
     scene = _scene(args, cfg)
     predictions = predict_scene(scene.clouds["other"], scene.clouds["toy"], models=models,
                                 actions=actions, space=args.space)
-    for action in trained_otherwise(models, list(predictions), cfg):
-        print(f"note: {action}: {Path(models) / action} was trained with other params than "
-              f"{args.params}'s (stale, or made elsewhere; `dvc repro` makes this one's): "
-              "predicted with it as trained", file=sys.stderr)
+    for action, found in trained_otherwise(models, list(predictions), cfg).items():
+        if found is None:
+            what = "its card records no params hash (which params trained it is unknown)"
+        else:  # the hint only for this repository's models folder
+            hint = "; `dvc repro` makes this one's" if models == cfg.paths.models else ""
+            what = f"trained with other params than {args.params}'s (stale, or made elsewhere{hint})"
+        print(f"note: {action}: {Path(models) / action}: {what}; predicted with it as trained",
+              file=sys.stderr)
     if args.rerun:
         from meansend.recording.novel import log_novel_scene
 

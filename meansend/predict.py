@@ -224,13 +224,19 @@ def unfitted_actions(models: str | Path, actions: Sequence[str]) -> dict[str, st
     return out
 
 
-def trained_otherwise(models: str | Path, actions: Sequence[str], cfg: Config) -> list[str]:
-    """The actions among `actions` whose models were trained with other params than `cfg`'s:
-    their card's `params_hash` is not train's stamp under `cfg` (`stamp_params`), so the
-    models are not what `dvc repro` with this params.yaml makes (stale, or from elsewhere)."""
-    return [action for action in actions
-            if read_card(Path(models) / action, action=action).get("params_hash")
-            != params_hash(stamp_params(cfg, "train", action))]
+def trained_otherwise(models: str | Path, actions: Sequence[str], cfg: Config
+                      ) -> dict[str, str | None]:
+    """action -> its card's `params_hash` (None: the card records none), for the actions
+    among `actions` whose hash is not train's stamp under `cfg` (`stamp_params`): models that
+    are not what `dvc repro` with this params file makes (stale, or from elsewhere)."""
+    out = {}
+    for action in actions:
+        found = read_card(Path(models) / action, action=action).get("params_hash")
+        if not isinstance(found, str) or not found:
+            out[action] = None
+        elif found != params_hash(stamp_params(cfg, "train", action)):
+            out[action] = found
+    return out
 
 
 def check_actions(names: Sequence[str] | None, known: Sequence[str]) -> list[str]:

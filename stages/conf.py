@@ -40,7 +40,7 @@ def main(args: argparse.Namespace) -> None:
 
 def parser() -> argparse.ArgumentParser:
     p = stage_parser(__doc__.splitlines()[0], action=False)
-    p.add_argument("--out", required=True, help="data/conf/checked.txt (a mark, always the same)")
+    p.add_argument("--out", required=True, help="reports/conf/checked.txt (a mark, always the same)")
     return p
 
 

@@ -341,7 +341,7 @@ def test_params_composed_from_another_conf_are_refused(tmp_path, capsys, caplog)
     assert exit_info.value.code == 2
     assert capsys.readouterr().err.strip() == f"error: {expected}"
     check = load_stage("conf")  # the stage that makes dvc status and dvc repro see conf/
-    mark = tmp_path / "data" / "conf" / "checked.txt"
+    mark = tmp_path / "reports" / "conf" / "checked.txt"
     argv = ["--params", str(params), "--out", str(mark)]
     with pytest.raises(SystemExit) as exit_info:
         check.run_stage(check.main, check.parser(), argv)
@@ -376,10 +376,11 @@ def test_the_conf_stage_depends_on_conf_and_its_digest_alone():
     assert "conf" in stage["deps"] and stage["params"] == ["conf_digest"]
     # one output, a mark whose bytes never change (a new digest reruns the check alone), that
     # the first stage of every action's chain depends on, so a targeted repro runs the check
-    assert stage["outs"] == [{"${paths.conf}/checked.txt": {"persist": True}}]
+    mark = "${paths.reports}/conf/checked.txt"  # in git: a fresh clone has it
+    assert stage["outs"] == [{mark: {"persist": True, "cache": False}}]
     stages = _pipeline()
     assert [name for name, other in stages.items()
-            if "${paths.conf}/checked.txt" in other.get("do", other).get("deps", [])] == ["simulate"]
+            if mark in other.get("do", other).get("deps", [])] == ["simulate"]
     assert [name for name, other in stages.items() if "conf_digest" in
             (other.get("do", other).get("params") or [])] == ["conf"]
 

@@ -560,9 +560,9 @@ def test_by_default_an_action_with_no_fitted_model_is_left_out_with_its_reason(
     notes = err.strip().splitlines()
     assert notes[0] == ("note: lift: no model to predict with (too few balanced scenes of both "
                         "outcomes to fit a model), left out")
-    # pull's models, copied, trained under the small camera's params: not tiny_params' models
+    # pull's hand-made models, copied: their cards record no params hash, so each is noted
     assert [n.split(":")[1].strip() for n in notes[1:]] == [a for a in actions if a != "lift"]
-    assert all("was trained with other params than" in n for n in notes[1:]), notes
+    assert all(n.endswith("; predicted with it as trained") for n in notes[1:]), notes
     code, printed, err = run_cli(tmp_path, "predict", *flags, "--space", "pca", "--json",
                                  capsys=capsys)  # a forced space: in no space has lift a model
     assert code == 0 and "lift" not in json.loads(printed) and "note: lift" in err, err
@@ -714,6 +714,28 @@ def test_models_trained_with_other_params_are_named_on_stderr(pipeline, capsys, 
     code, out_other, err = run_cli(pipeline, "predict", *clouds, "--params", str(other),
                                    "--models", str(pipeline / "models"), capsys=capsys)
     assert code == 0 and out_other == out, err  # predicted with the models as trained
-    assert err.strip() == (f"note: {ACTION}: {pipeline / 'models' / ACTION} was trained with "
-                           f"other params than {other}'s (stale, or made elsewhere; `dvc repro` "
-                           "makes this one's): predicted with it as trained")
+    assert err.strip() == (f"note: {ACTION}: {pipeline / 'models' / ACTION}: trained with other "
+                           f"params than {other}'s (stale, or made elsewhere); predicted with it "
+                           "as trained")
+    # this repository's models folder and params file, the params edited since train: the hint
+    params = pipeline / "params.yaml"
+    original = params.read_text()
+    try:
+        params.write_text(compose_params(ROOT / "conf", ["profile=tiny", *SMALL, "seed=99"],
+                                         plugins_path=ROOT))
+        code, _, err = run_cli(pipeline, "predict", *clouds, capsys=capsys)
+    finally:
+        params.write_text(original)
+    assert code == 0 and err.strip() == (
+        f"note: {ACTION}: models/{ACTION}: trained with other params than params.yaml's (stale, "
+        "or made elsewhere; `dvc repro` makes this one's); predicted with it as trained"), err
+    # a card that records no hash: nothing is known of its params
+    models = tmp_path / "models"
+    shutil.copytree(pipeline / "models" / ACTION, models / ACTION)
+    card = read_json(models / ACTION / "card.json")
+    del card["params_hash"]
+    write_json(models / ACTION / "card.json", card)
+    code, _, err = run_cli(pipeline, "predict", *clouds, "--models", str(models), capsys=capsys)
+    assert code == 0 and err.strip() == (
+        f"note: {ACTION}: {models / ACTION}: its card records no params hash (which params "
+        "trained it is unknown); predicted with it as trained"), err

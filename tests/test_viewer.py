@@ -128,3 +128,11 @@ def test_a_merge_that_fails_leaves_the_earlier_saved_file(tmp_path, monkeypatch)
         open_viewer("lift", scene=0, rerun_dir=str(tmp_path), save=str(saved))
     assert saved.read_text() == "an earlier merge"
     assert [p.name for p in saved.parent.iterdir()] == ["lift.rrd"]  # no temporary file left
+
+
+def test_save_to_no_path_or_a_folder_is_refused_before_the_merge(tmp_path):
+    _layers(tmp_path)
+    with pytest.raises(MeansendError, match=r"^--save: give the \.rrd file to write"):
+        open_viewer("lift", scene=0, rerun_dir=str(tmp_path), save=" ")
+    with pytest.raises(MeansendError, match=rf"^{tmp_path / 'segment'}: a folder, not a file"):
+        open_viewer("lift", scene=0, rerun_dir=str(tmp_path), save=str(tmp_path / "segment"))

@@ -23,7 +23,6 @@ from meansend.config.simulate import SimulateConfig
 class PathsConfig:
     """Where each stage writes, relative to the repository root (the dvc.yaml files pass these)."""
 
-    conf: str = "data/conf"
     simulate: str = "data/simulate"
     render: str = "data/render"
     segment: str = "data/segment"

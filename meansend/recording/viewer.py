@@ -147,6 +147,10 @@ def rerun_executable() -> str:
 def open_viewer(action: str, *, scene: int | None = None, rerun_dir: str | None = None,
                 params: str = "params.yaml", dry_run: bool = False, save: str | None = None) -> None:
     """Open (or, with `save`, merge into one .rrd) every layer of `action`'s sample scenes."""
+    if save is not None and not save.strip():
+        raise MeansendError("--save: give the .rrd file to write (an empty path)")
+    if save is not None and Path(save).is_dir():
+        raise MeansendError(f"{save}: a folder, not a file (--save names the .rrd to write)")
     if rerun_dir is None:
         from meansend.config import load_params
 

@@ -13,7 +13,7 @@ stages:
         --report ${paths.reports}/simulate/${key}.json
         --rerun ${paths.rerun}/simulate/${key}
       deps:
-        - ${paths.conf}/checked.txt  # the stage conf's check: a targeted repro runs it first
+        - ${paths.reports}/conf/checked.txt  # the stage conf's check: a targeted repro runs it first
         - stages/simulate.py
         - meansend/__init__.py
         - meansend/errors.py
