@@ -112,7 +112,7 @@ def _predict(args: argparse.Namespace) -> None:
     scene = _scene(args, cfg)
     predictions = predict_scene(scene.clouds["other"], scene.clouds["toy"], models=models,
                                 actions=actions, space=args.space)
-    for action, found in trained_otherwise(models, list(predictions), cfg).items():
+    for action, found in trained_otherwise(predictions, cfg).items():
         if found is None:
             what = "its card records no params hash (which params trained it is unknown)"
         else:  # the hint only for this repository's models folder

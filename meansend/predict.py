@@ -101,13 +101,14 @@ def scene_from_capture(depth: str | Path, colour: str | Path, camera: str | Path
 
 @dataclass(frozen=True)
 class Prediction:
-    """One action's P(success) in [0, 1] by the model of `space`, and whether `space` was
-    the action's default."""
+    """One action's P(success) in [0, 1] by the model of `space`, whether `space` was the
+    action's default, and the `params_hash` its card records (None if none)."""
 
     action: str
     space: str
     probability: float
     default: bool
+    params_hash: str | None = None
 
 
 def scene_features(other: np.ndarray, toy: np.ndarray, config: FeaturizeConfig) -> FeatureSet:
@@ -203,7 +204,9 @@ def predict_scene(other: np.ndarray, toy: np.ndarray, *, models: str | Path,
             raise ArtifactError(f"{path}: the model reads "
                                 f"{model.n_features_in_} features, the card's order {x.shape[1]}")
         probability = float(probability_of_success(model, x)[0])
-        out[action] = Prediction(action, chosen, probability, chosen == card["default_space"])
+        recorded = card.get("params_hash")
+        out[action] = Prediction(action, chosen, probability, chosen == card["default_space"],
+                                 recorded if isinstance(recorded, str) and recorded else None)
     return out
 
 
@@ -224,19 +227,13 @@ def unfitted_actions(models: str | Path, actions: Sequence[str]) -> dict[str, st
     return out
 
 
-def trained_otherwise(models: str | Path, actions: Sequence[str], cfg: Config
+def trained_otherwise(predictions: Mapping[str, Prediction], cfg: Config
                       ) -> dict[str, str | None]:
-    """action -> its card's `params_hash` (None: the card records none), for the actions
-    among `actions` whose hash is not train's stamp under `cfg` (`stamp_params`): models that
-    are not what `dvc repro` with this params file makes (stale, or from elsewhere)."""
-    out = {}
-    for action in actions:
-        found = read_card(Path(models) / action, action=action).get("params_hash")
-        if not isinstance(found, str) or not found:
-            out[action] = None
-        elif found != params_hash(stamp_params(cfg, "train", action)):
-            out[action] = found
-    return out
+    """action -> its card's `params_hash` (None: the card records none), for the predictions
+    whose hash is not train's stamp under `cfg` (`stamp_params`): models that are not what
+    `dvc repro` with this params file makes (stale, or from elsewhere)."""
+    return {action: p.params_hash for action, p in predictions.items()
+            if p.params_hash != params_hash(stamp_params(cfg, "train", action))}
 
 
 def check_actions(names: Sequence[str] | None, known: Sequence[str]) -> list[str]:

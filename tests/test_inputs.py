@@ -158,6 +158,7 @@ def test_non_finite_features_reach_no_estimator(tmp_path, column):
 
 
 def test_nan_points_drop_the_scene_with_its_reason(tmp_path, tiny_params):
+    from test_featurize import run as featurize_run
     from test_featurize import scenes, write_inputs
 
     clouds = scenes(4)
@@ -167,11 +168,7 @@ def test_nan_points_drop_the_scene_with_its_reason(tmp_path, tiny_params):
     clouds[1] = (other, toy)
     trials, points = write_inputs(tmp_path, clouds, tiny_params)
     out = tmp_path / "features.parquet"
-    stage = load_stage("featurize")
-    stage.run_stage(stage.main, stage.parser(), [
-        "--params", str(tiny_params), "--action", "pull", "--trials", str(trials),
-        "--points", str(points), "--out", str(out), "--rerun", str(tmp_path / "rerun"),
-        "--workers", "1"])
+    featurize_run(tiny_params, trials, points, out, tmp_path / "rerun", 1)
     kept = read_table(out, pa.schema([pa.field("scene_id", pa.int64())]))
     assert kept.column("scene_id").to_pylist() == [0, 2]  # 3 has no toy points, 1 has NaNs
     dropped = json.loads(pq.read_schema(out).metadata[b"meansend.dropped"])
@@ -179,6 +176,7 @@ def test_nan_points_drop_the_scene_with_its_reason(tmp_path, tiny_params):
 
 
 def test_a_scene_that_never_settled_is_dropped_with_its_reason_not_learned(tmp_path, tiny_params):
+    from test_featurize import run as featurize_run
     from test_featurize import scenes, write_inputs
 
     from meansend import simulate
@@ -190,11 +188,7 @@ def test_a_scene_that_never_settled_is_dropped_with_its_reason_not_learned(tmp_p
     clouds[5] = (other, np.vstack([toy, [[np.nan, 0.0, 0.0]]]))  # and a NaN point
     trials, points = write_inputs(tmp_path, clouds, tiny_params, unsettled=(2, 3, 4, 5))
     out = tmp_path / "features.parquet"
-    stage = load_stage("featurize")
-    stage.run_stage(stage.main, stage.parser(), [
-        "--params", str(tiny_params), "--action", "pull", "--trials", str(trials),
-        "--points", str(points), "--out", str(out), "--rerun", str(tmp_path / "rerun"),
-        "--workers", "1"])
+    featurize_run(tiny_params, trials, points, out, tmp_path / "rerun", 1)
     kept = read_table(out, pa.schema([pa.field("scene_id", pa.int64())]))
     assert kept.column("scene_id").to_pylist() == [0, 1]
     # recorded as unsettled whatever else holds: 3 has no toy points, 5 a NaN point
@@ -204,17 +198,14 @@ def test_a_scene_that_never_settled_is_dropped_with_its_reason_not_learned(tmp_p
 
 def test_duplicate_trials_are_an_error_in_featurize(tmp_path, tiny_params, capsys):
     from test_featurize import TRIALS, scenes, write_inputs
+    from test_featurize import run as featurize_run
 
     trials, points = write_inputs(tmp_path, scenes(3), tiny_params)
     table = pq.read_table(trials)
     doubled = pa.concat_tables([table, table.slice(1, 1)]).cast(TRIALS)
     write_table(trials, doubled, params=stamp(tiny_params, "simulate", "pull"), metadata={ACTION_KEY: "pull"})
-    stage = load_stage("featurize")
     with pytest.raises(SystemExit) as exit_info:
-        stage.run_stage(stage.main, stage.parser(), [
-            "--params", str(tiny_params), "--action", "pull", "--trials", str(trials),
-            "--points", str(points), "--out", str(tmp_path / "f.parquet"),
-            "--rerun", str(tmp_path / "rerun"), "--workers", "1"])
+        featurize_run(tiny_params, trials, points, tmp_path / "f.parquet", tmp_path / "rerun", 1)
     assert exit_info.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"error: {trials}: duplicate scene id 1"]
@@ -349,6 +340,7 @@ def test_a_folder_that_failed_and_was_caught_leaves_nothing_to_rename(tmp_path):
 
 def test_a_stage_that_fails_after_its_first_output_keeps_every_earlier_one(tmp_path, tiny_params,
                                                                          capsys):
+    from test_featurize import run as featurize_run
     from test_featurize import scenes, write_inputs
 
     trials, points = write_inputs(tmp_path, scenes(4), tiny_params)
@@ -357,12 +349,8 @@ def test_a_stage_that_fails_after_its_first_output_keeps_every_earlier_one(tmp_p
     blocker = tmp_path / "rerun"
     blocker.write_text("a file where the Rerun layers' folder goes")
     # featurize writes features.parquet, then its Rerun layer, which cannot be made
-    stage = load_stage("featurize")
     with pytest.raises(SystemExit) as exit_info:
-        stage.run_stage(stage.main, stage.parser(), [
-            "--params", str(tiny_params), "--action", "pull", "--trials", str(trials),
-            "--points", str(points), "--out", str(out), "--rerun", str(blocker / "featurize"),
-            "--workers", "1"])
+        featurize_run(tiny_params, trials, points, out, blocker / "featurize", 1)
     assert exit_info.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"error: {blocker / 'featurize'}: cannot write (File exists)"], err
