@@ -180,25 +180,39 @@ def features_schema_id(featurize: Mapping[str, Any]) -> str:
     return f"{SCHEMA_VERSION}-{params_hash(dict(featurize))}"
 
 
+# a JSON string, or an object's id in skops' schema ("__id__": 140310310843056)
+_SCHEMA_TOKEN = re.compile(r'"__id__": (\d+)|"(?:[^"\\]|\\.)*"')
+
+
 def skops_bytes(model: Any) -> bytes:
     """`model` as a skops file whose bytes depend on the model alone. skops names each array's
     entry, and marks each object (`"__id__"`), by its `id()`, and stamps every entry with the
     time of writing: the ids are renumbered 0, 1, ... and the entries renamed 0.npy, 1.npy,
-    ... in the order the schema first names them, and dated 1980."""
-    written = zipfile.ZipFile(io.BytesIO(skops.io.dumps(model, compression=zipfile.ZIP_DEFLATED)))
+    ... in the order the schema first names them, and dated 1980. One pass over the schema
+    does both: a forest's is a megabyte, naming hundreds of arrays."""
+    written = zipfile.ZipFile(io.BytesIO(skops.io.dumps(model)))  # stored: deflated once, below
     schema = written.read("schema.json").decode()
-    arrays = sorted((e.filename for e in written.infolist() if e.filename != "schema.json"),
-                    key=lambda name: schema.find(f'"{name}"'))
-    names = {old: f"{i}{Path(old).suffix}" for i, old in enumerate(arrays)}
-    for old, new in names.items():
-        schema = schema.replace(f'"{old}"', f'"{new}"')
+    arrays = [e.filename for e in written.infolist() if e.filename != "schema.json"]
+    quoted = {f'"{name}"': name for name in arrays}
+    names: dict[str, str] = {}  # entry -> its new name, in the order the schema names them
     ids: dict[str, int] = {}
-    schema = re.sub(r'"__id__": (\d+)',
-                    lambda m: f'"__id__": {ids.setdefault(m.group(1), len(ids))}', schema)
+
+    def renumbered(match: re.Match) -> str:
+        if match.group(1) is not None:
+            return f'"__id__": {ids.setdefault(match.group(1), len(ids))}'
+        old = quoted.get(match.group(0))
+        if old is None:
+            return match.group(0)
+        new = names.setdefault(old, f"{len(names)}{Path(old).suffix}")
+        return f'"{new}"'
+
+    schema = _SCHEMA_TOKEN.sub(renumbered, schema)
+    for old in arrays:  # any entry the schema never names (none seen) goes last
+        names.setdefault(old, f"{len(names)}{Path(old).suffix}")
     out = io.BytesIO()
     with zipfile.ZipFile(out, "w", compression=zipfile.ZIP_DEFLATED) as fixed:
         entries = [("schema.json", schema.encode())]
-        entries += [(names[old], written.read(old)) for old in arrays]
+        entries += [(new, written.read(old)) for old, new in names.items()]
         for name, data in entries:
             info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))
             info.compress_type = zipfile.ZIP_DEFLATED
