@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from meansend.artifacts import read_metadata, read_table
+from meansend.artifacts import read_table
 from meansend.config import load_params
 from meansend.segmentation import (
     SegmentJob,
@@ -29,7 +29,12 @@ from meansend.segmentation import (
     segment_scene,
     trial_inputs,
 )
-from meansend.sensor.frames import camera_from_metadata, codec_from_metadata, iter_frames
+from meansend.sensor.frames import (
+    camera_from_metadata,
+    codec_from_metadata,
+    iter_frames,
+    read_frames_metadata,
+)
 from meansend.simulate import TRIALS_SCHEMA
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -45,7 +50,7 @@ def main() -> None:
     args = parser.parse_args()
     cfg = load_params(args.params)
     trials = trial_inputs(read_table(args.trials, TRIALS_SCHEMA), args.trials)
-    metadata = read_metadata(args.frames)
+    metadata = read_frames_metadata(args.frames)  # any action's, any params': the version checked
     job = SegmentJob(camera_from_metadata(metadata, args.frames), cfg.segment, known_colours(),
                      codec_from_metadata(metadata, args.frames))
     unit = reference_unit_seconds()

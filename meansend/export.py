@@ -13,24 +13,18 @@ from typing import Any
 import numpy as np
 import pyarrow.compute as pc
 
-from meansend.artifacts import (
-    check_stamp,
-    read_metadata,
-    read_table,
-    schema_version,
-    written_together,
-)
+from meansend.artifacts import read_table, written_together
 from meansend.capture import write_capture
 from meansend.clouds import write_cloud
 from meansend.config import Config, stamp_params
 from meansend.errors import ArtifactError
 from meansend.segmentation import POINTS_SCHEMA, trial_inputs
 from meansend.sensor.frames import (
-    FRAMES_SCHEMA,
     ROLES,
     camera_from_metadata,
     codec_from_metadata,
     iter_frames,
+    read_frames_metadata,
 )
 
 CLOUD_FORMATS = ("ply", "pcd", "npy")
@@ -74,9 +68,7 @@ def export_scene(scene_id: int, out: str | Path, *, trials: str | Path, frames: 
                          str(trials)).get(scene_id)
     if trial is None:
         raise ArtifactError(f"{trials}: no scene {scene_id}")
-    metadata = read_metadata(frames)
-    if action is not None:
-        check_stamp(frames, metadata, stamp("render"), schema_version(FRAMES_SCHEMA), action)
+    metadata = read_frames_metadata(str(frames), action=action, params=stamp("render"))
     camera = camera_from_metadata(metadata, str(frames))
     codec = codec_from_metadata(metadata, str(frames))
     image = next((frame.whole(camera.intrinsics)  # the whole image: black outside the windows

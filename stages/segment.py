@@ -15,10 +15,7 @@ def main(args: argparse.Namespace) -> None:
     # and should not each pay for rerun and the rest (see meansend.parallel).
     from meansend.artifacts import (
         ACTION_KEY,
-        check_stamp,
-        read_metadata,
         read_table,
-        schema_version,
         write_json,
         write_table,
     )
@@ -36,7 +33,7 @@ def main(args: argparse.Namespace) -> None:
         segment_report,
         trial_inputs,
     )
-    from meansend.sensor.frames import FRAMES_SCHEMA, camera_from_metadata, codec_from_metadata
+    from meansend.sensor.frames import camera_from_metadata, codec_from_metadata, read_frames_metadata
     from meansend.simulate import TRIALS_SCHEMA
 
     cfg = load_params(args.params)
@@ -45,9 +42,8 @@ def main(args: argparse.Namespace) -> None:
                                      params=stamp_params(cfg, "simulate", args.action),
                                      action=args.action),
                           args.trials)
-    metadata = read_metadata(args.frames)
-    check_stamp(args.frames, metadata, stamp_params(cfg, "render", args.action),
-                schema_version(FRAMES_SCHEMA), args.action)
+    metadata = read_frames_metadata(args.frames, action=args.action,
+                                    params=stamp_params(cfg, "render", args.action))
     job = SegmentJob(camera_from_metadata(metadata, args.frames), cfg.segment, known_colours(),
                      codec_from_metadata(metadata, args.frames))
     scenes = []

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from meansend.artifacts import VERSION_KEY, iter_batches
+from meansend.artifacts import VERSION_KEY, check_stamp, iter_batches, read_metadata, schema_version
 from meansend.config.render import RenderConfig
 from meansend.errors import ArtifactError
 from meansend.sensor.camera import Camera, CameraPose, Intrinsics, Window
@@ -261,6 +261,16 @@ def group_frames(windows: Iterable[tuple[int, FrameWindow | None]]) -> Iterator[
     """Frames of (scene_id, window) rows in file order (a scene's rows are together)."""
     for scene_id, group in itertools.groupby(windows, key=lambda row: row[0]):
         yield Frame(scene_id, tuple(w for _, w in group if w is not None))
+
+
+def read_frames_metadata(path: str, *, action: str | None = None,
+                         params: Mapping[str, Any] | None = None) -> dict[str, str]:
+    """The schema metadata of frames.parquet at `path` (camera, depth codec), its stamp
+    checked first: the frames schema version this code reads and, where given, the action
+    and render's params (`meansend.artifacts.check_stamp`)."""
+    metadata = read_metadata(path)
+    check_stamp(path, metadata, params, schema_version(FRAMES_SCHEMA), action)
+    return metadata
 
 
 def iter_frames(path: str, k: Intrinsics, codec: DepthCodec, *,
