@@ -16,18 +16,27 @@ STAMP := .make
 # again in every stage process.
 UV_VERSION := 0.13.14
 
-.PHONY: setup repro tiny paper test lint clean
+.PHONY: setup dev repro tiny paper test lint clean
 
+# The package and its pinned dependencies: all that the pipeline runs.
 $(STAMP)/installed: pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check uv==$(UV_VERSION)
-	$(BIN)/uv pip install --quiet --compile-bytecode --python $(BIN)/python -e '.[dev]'
+	$(BIN)/uv pip install --quiet --compile-bytecode --python $(BIN)/python -e .
 	@mkdir -p $(STAMP) && touch $@
 
 setup: $(STAMP)/installed
 
+# The dev tools (pytest, ruff, pandas) are an extra that `make repro` does not install: where
+# pandas is installed, pyarrow and scikit-learn import it in every stage process (docs/SPEED.md).
+$(STAMP)/dev: $(STAMP)/installed
+	$(BIN)/uv pip install --quiet --compile-bytecode --python $(BIN)/python -e '.[dev]'
+	@touch $@
+
+dev: $(STAMP)/dev
+
 # Ray (MEANSEND_EXECUTOR=ray, docs/CLUSTER.md) is an extra: the tests need it, `make repro` does not.
-$(STAMP)/ray: $(STAMP)/installed
+$(STAMP)/ray: $(STAMP)/dev
 	$(BIN)/uv pip install --quiet --compile-bytecode --python $(BIN)/python -e '.[dev,ray]'
 	@touch $@
 
@@ -45,10 +54,10 @@ tiny: setup
 paper: setup
 	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/dvc exp run -S profile=paper
 
-test: setup $(STAMP)/ray
+test: $(STAMP)/ray
 	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/python -m pytest -q
 
-lint: setup
+lint: $(STAMP)/dev
 	$(BIN)/ruff check .
 
 clean:
